@@ -1,0 +1,10 @@
+# binpick::core — value types shared by all modules and their file I/O.
+binpick_module(core)
+target_link_libraries(binpick_core
+  PUBLIC Eigen3::Eigen spdlog::spdlog
+  PRIVATE assimp::assimp PNG::PNG yaml-cpp nlohmann_json::nlohmann_json)
+# Eigen's and spdlog's headers are third-party: keep their warnings out of ours.
+get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+target_include_directories(binpick_core SYSTEM PUBLIC ${_eigen_inc})
+target_compile_definitions(binpick_core PUBLIC BINPICK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                               BINPICK_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,26 @@
+// Parallel-jaw gripper geometry shared by planning (collision checks) and sim (execution).
+// Gripper frame G: origin at the grasp centre between the fingertips, z_G = approach direction
+// (the gripper moves along +z_G towards the object), y_G = jaw closing axis.
+#pragma once
+
+#include "binpick/core/geometry.hpp"
+
+#include <vector>
+
+namespace binpick {
+
+struct GripperModel {
+  Eigen::Vector3d palm_half_extents{0.04, 0.06, 0.02};     ///< palm box, above the fingers
+  Eigen::Vector3d finger_half_extents{0.01, 0.006, 0.035};  ///< each finger box
+  double max_opening = 0.16;  ///< m, inner distance between the fingers fully open
+  double capture_along_jaw = 0.01;   ///< tolerance of the target centre along y_G (m)
+  double capture_across_jaw = 0.01;  ///< tolerance across the jaw axis (m)
+  double capture_angle = 0.26;       ///< rad, tolerance of jaw axis vs grasp axis
+};
+
+/// Palm and finger boxes in frame G for a given opening (inner distance between fingers).
+/// Order: palm, finger -y, finger +y. Fingertips end at z_G = finger_tip_z (slightly past the
+/// grasp centre so the fingers enclose the contacts).
+std::vector<OrientedBox> gripper_boxes_G(const GripperModel& gripper, double opening);
+
+}  // namespace binpick

@@ -1,0 +1,32 @@
+// Minimal PNG reading/writing over libpng (8-bit RGB, 16-bit gray). Writes go to a temporary
+// name and are renamed, so no half-written file is left behind.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <vector>
+
+namespace binpick {
+
+struct RgbImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> rgb;  ///< 3 bytes per pixel, row-major
+  RgbImage() = default;
+  RgbImage(int w, int h, std::uint8_t fill = 0) : width(w), height(h), rgb(static_cast<std::size_t>(w) * h * 3, fill) {}
+  void set(int u, int v, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
+    if (u < 0 || v < 0 || u >= width || v >= height) return;
+    auto* p = &rgb[(static_cast<std::size_t>(v) * width + u) * 3];
+    p[0] = r; p[1] = g; p[2] = b;
+  }
+};
+
+void write_png_rgb(const RgbImage& image, const std::filesystem::path& path);
+void write_png_gray16(int width, int height, const std::vector<std::uint16_t>& pixels, const std::filesystem::path& path);
+/// Reads a grayscale PNG (8 or 16 bit) as 16-bit values. Throws InputError naming the file.
+std::vector<std::uint16_t> read_png_gray16(const std::filesystem::path& path, int& width, int& height);
+
+/// Draws a line (Bresenham) into an RGB image, clipped.
+void draw_line(RgbImage& image, double u0, double v0, double u1, double v1, std::uint8_t r, std::uint8_t g, std::uint8_t b);
+
+}  // namespace binpick

@@ -1,0 +1,152 @@
+// The scene description (an immutable model): bin, objects, camera, sensor model, drop, layout,
+// recognition, planning and loop parameters. Every default lives here, in one place, and is
+// documented in scenes/README.md. load_scene() validates a YAML file against these structs.
+#pragma once
+
+#include "binpick/core/camera.hpp"
+#include "binpick/core/geometry.hpp"
+#include "binpick/core/gripper.hpp"
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace binpick {
+
+struct BinParams {
+  Eigen::Vector3d inner_size{0.40, 0.30, 0.20};  ///< x, y, height (m); floor centre = world origin
+  double wall_thickness = 0.01;
+};
+
+struct ObjectSpec {
+  std::filesystem::path model;  ///< model file (YAML), resolved relative to the scene file
+  int count = 1;
+};
+
+/// Explicit pose of one object (layout: explicit).
+struct PlacedObject {
+  int spec = 0;  ///< index into objects
+  Pose X_WO = Pose::Identity();
+};
+
+enum class LayoutKind { kHeap, kPaperSim, kExplicit };
+
+struct DropParams {
+  LayoutKind layout = LayoutKind::kHeap;
+  std::vector<PlacedObject> placed;   ///< for kExplicit
+  double drop_height = 0.25;          ///< lowest spawn height above the floor (m)
+  int wave_size = 10;                 ///< objects spawned per wave
+  double time_step = 1.0 / 240.0;     ///< s, fixed
+  double settle_linear = 0.002;       ///< m/s, all bodies slower than this ...
+  double settle_angular = 0.05;       ///< rad/s ...
+  double settle_window = 0.25;        ///< ... for this long (s)
+  double max_time = 6.0;              ///< s of simulated time at most
+  double friction = 0.6;
+  double restitution = 0.05;
+  double margin = 0.001;              ///< collision margin (m)
+  bool decompose = true;              ///< convex decomposition when the model has no parts
+};
+
+enum class SensorPreset { kIdeal, kLightSection, kKinectLike };
+
+/// Range-finder model (DESIGN.md §4). Each effect can be switched off.
+struct SensorParams {
+  SensorPreset preset = SensorPreset::kLightSection;
+  Eigen::Vector3d emitter_offset_C{0.2, 0.0, 0.0};  ///< emitter position in the camera frame (m)
+  bool shadow = true;
+  double shadow_tolerance = 0.002;       ///< m
+  bool grazing_dropout = true;
+  double grazing_start = 1.047;          ///< rad (60°): dropout probability 0 ...
+  double grazing_end = 1.396;            ///< rad (80°): ... rising to 1
+  bool axial_noise = true;
+  double sigma_disparity = 0.05;         ///< px: σz = z²·σd/(f·b)
+  bool nguyen_model = false;             ///< Kinect-like: σz = 0.0012 + 0.0019 (z-0.4)² + angle term
+  bool lateral_noise = true;
+  double sigma_lateral_px = 0.15;
+  bool quantization = true;
+  double quantization_step = 0.0001;     ///< m (sensor LSB)
+  bool edge_holes = true;
+  double edge_jump = 0.01;               ///< m: depth jump treated as a discontinuity
+  bool specular = true;
+  double specular_cone = 0.05;           ///< rad: near-mirror configurations drop out
+  double outlier_rate = 0.001;           ///< fraction of pixels ...
+  double outlier_bias = 0.005;           ///< ... moved by a positive bias (m)
+};
+
+struct CameraParams {
+  CameraIntrinsics intrinsics;
+  Eigen::Vector3d position_W{0.0, 0.0, 1.0};  ///< camera looks straight down from here
+};
+
+struct RecognitionParams {
+  // features
+  double normal_radius_px = 3;          ///< half window for normal estimation
+  double plane_angle_tol = 0.12;        ///< rad, region growing normal tolerance
+  double plane_distance_tol = 0.002;    ///< m, region growing distance tolerance
+  int min_region_pixels = 60;
+  double min_plane_area = 2.0e-4;       ///< m²
+  bool cylinders = true;
+  // pair matching
+  double pair_angle_tol = 0.12;         ///< rad
+  double size_tolerance = 1.3;          ///< a patch may be this much larger than its model face
+  double max_pair_distance = 0.0;       ///< m, 0 = model diameter
+  // Hough space
+  double hough_bin = 0.1745;            ///< rad (10°), bin size of each rotation axis
+  int high_threshold = 5;               ///< paper: 5
+  int low_threshold = 2;
+  // positions
+  double cluster_radius = 0.01;         ///< m
+  double possible_interval = 0.01;      ///< m, spacing of representative positions
+  double conflict_tolerance = 0.01;     ///< m
+  // beyond the paper
+  bool refine = true;
+  bool verify = true;
+};
+
+enum class Condition { kKnown, kDetected, kDetectedPossible };
+const char* to_string(Condition condition);
+
+struct PlanningParams {
+  Condition condition = Condition::kDetectedPossible;
+  GripperModel gripper;
+  bool arm = true;
+  std::filesystem::path robot_urdf;          ///< empty = models/arm/arm.urdf
+  Pose X_WRobotBase = pose_from_xyz_rpy({0.0, -0.45, 0.0}, {0.0, 0.0, 0.0});
+  double approach_height = 0.25;             ///< m above the grasp pose where the line starts
+  double lift_height = 0.25;                 ///< m
+  double sample_step = 0.002;                ///< m between collision samples (≤ 2 mm)
+  double box_inflation = 0.0;                ///< m added to every box
+};
+
+struct LoopParams {
+  int max_attempts = 40;
+  int max_consecutive_failures = 3;
+};
+
+struct Scene {
+  std::filesystem::path source;   ///< the file it was loaded from (empty = embedded default)
+  std::string name = "scene";
+  std::uint64_t seed = 1;
+  BinParams bin;
+  std::vector<ObjectSpec> objects;
+  CameraParams camera;
+  SensorParams sensor;
+  DropParams drop;
+  RecognitionParams recognition;
+  PlanningParams planning;
+  LoopParams loop;
+  [[nodiscard]] Camera make_camera() const;
+  [[nodiscard]] int object_count() const;
+};
+
+/// Loads and validates a scene file. Unknown keys, wrong types, out-of-range values and missing
+/// files throw InputError("<file>:<line>: key '<key>': <what is expected>").
+Scene load_scene(const std::filesystem::path& path);
+/// Parses scene YAML text; `source` names it in messages and anchors relative paths.
+Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& source);
+
+/// Applies a sensor preset's values (ideal: every effect off).
+SensorParams sensor_preset(SensorPreset preset);
+
+}  // namespace binpick

@@ -1,0 +1,60 @@
+// Pair-feature Hough recognition (paper §4–5): every scene feature pair against every ordered
+// model pair, dot votes in a 3-D orientation Hough space, high peaks -> detected objects, low
+// consistent peaks -> possible objects.
+#pragma once
+
+#include "binpick/core/camera.hpp"
+#include "binpick/core/depth_image.hpp"
+#include "binpick/core/object_model.hpp"
+#include "binpick/core/perception.hpp"
+#include "binpick/core/scene.hpp"
+#include "binpick/recognition/features.hpp"
+
+#include <array>
+#include <vector>
+
+namespace binpick::recognition {
+
+/// Per-frame statistics, as the paper reports them (§7, §8).
+struct RecognitionStats {
+  int planes = 0;              ///< features seen
+  int cylinders = 0;
+  long long scene_pairs = 0;   ///< nC2 over features used
+  long long comparisons = 0;   ///< scene pairs × ordered model pairs
+  long long votes = 0;         ///< dot votes cast
+  double votes_pct_of_pairs = 0.0;        ///< 100·votes / nC2
+  double votes_pct_of_comparisons = 0.0;  ///< 100·votes / comparisons
+  int peaks = 0;               ///< local maxima with ≥ low_threshold votes
+  int high_peaks = 0;
+  int low_peaks = 0;
+  int detected = 0;
+  int possible = 0;
+  std::size_t hough_bytes = 0; ///< accumulator memory
+  double features_ms = 0.0, voting_ms = 0.0, peaks_ms = 0.0, positions_ms = 0.0,
+         possible_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
+};
+
+/// One occupied Hough cell, for plots (Fig. 6 analogue): rotation-vector coordinates of the
+/// cell centre (rad, in the model's symmetry-folded fundamental domain) and its vote count.
+struct HoughCell {
+  int model = 0;
+  Eigen::Vector3d rotation_vector = Eigen::Vector3d::Zero();
+  int votes = 0;
+  bool high = false;
+};
+
+struct RecognitionResult {
+  std::vector<DetectedObject> detected;  ///< X_WO in the world frame of the camera given
+  std::vector<PossibleObject> possible;
+  RecognitionStats stats;
+  SceneFeatures features;
+  std::vector<HoughCell> hough;
+};
+
+/// Runs the whole pipeline. Models with fewer than two usable features are skipped (a warning
+/// via the logger); an all-NaN image gives an empty result. Throws InputError when the image
+/// size does not match the camera.
+RecognitionResult recognize(const std::vector<ObjectModel>& models, const DepthImage& depth,
+                            const Camera& camera, const RecognitionParams& params);
+
+}  // namespace binpick::recognition
