@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+sensor:
+  preset: lidar

@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+planning:
+  sample_step: 0.01

@@ -1,0 +1,2 @@
+objects:
+  - model: no_such_model.yaml

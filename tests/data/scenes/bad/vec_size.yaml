@@ -1,0 +1,5 @@
+seed: 1
+bin:
+  inner_size: [0.4, 0.3]
+objects:
+  - model: ../model_stub.yaml

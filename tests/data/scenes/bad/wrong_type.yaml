@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+recognition:
+  high_threshold: five

@@ -1,0 +1,3 @@
+objects:
+  - model: ../model_stub.yaml
+    count: 0
