@@ -69,6 +69,7 @@ if(NOT BINPICK_CORE_ONLY)
   add_subdirectory(sim)
   add_subdirectory(render)
 endif()
+add_subdirectory(models)
 add_subdirectory(app)
 
 if(BINPICK_BUILD_TESTS)

@@ -1,5 +1,10 @@
+// `binpick` subcommands. Exit codes: 0 ok, 2 bad input (one line naming the file/key/value),
+// 1 runtime failure (or a gate below its threshold).
 #include "binpick/app/cli.hpp"
 
+#include "binpick/app/batch.hpp"
+#include "binpick/app/commands.hpp"
+#include "binpick/app/default_scene.hpp"  // generated from scenes/default.yaml
 #include "binpick/core/error.hpp"
 #include "binpick/core/scene.hpp"
 
@@ -11,26 +16,108 @@
 #include <string>
 
 namespace binpick::app {
+namespace {
+
+std::optional<Condition> parse_condition(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  if (text == "known") return Condition::kKnown;
+  if (text == "detected") return Condition::kDetected;
+  if (text == "detected+possible") return Condition::kDetectedPossible;
+  throw InputError("--condition: expected known, detected or detected+possible, got '" + text + "'");
+}
+
+}  // namespace
+
+Scene load_scene_or_default(const std::string& path) {
+  if (path.empty()) return parse_scene(kDefaultSceneYaml, std::filesystem::path(BINPICK_SOURCE_DIR) / "scenes/default.yaml");
+  return load_scene(path);
+}
 
 int run_cli(int argc, char** argv) {
-  CLI::App cli{"binpick: a headless, physics-based bin-picking simulator (Hough-space recognition coupled with path planning)"};
+  CLI::App cli{"binpick: a headless, physics-based bin-picking simulator\n"
+               "(Hough-space object recognition tightly coupled with path planning)"};
   cli.set_version_flag("--version", std::string("binpick ") + BINPICK_VERSION);
   cli.require_subcommand(1);
+  bool verbose = false;
+  cli.add_flag("-v,--verbose", verbose, "log progress details");
 
   std::string scene_path;
-  auto* validate = cli.add_subcommand("validate", "Load and check a scene and every file it refers to");
+  auto* validate = cli.add_subcommand("validate", "Load and check a scene and every file it refers to (models, robot)");
   validate->add_option("scene", scene_path, "scene YAML file")->required();
+
+  ModelCommand model_cmd;
+  auto* model = cli.add_subcommand("model", "Extract an object model (planes, cylinders, pairs, box, symmetries) from a mesh");
+  model->add_option("mesh", model_cmd.mesh, "mesh file (STL, OBJ, PLY, DAE)")->required();
+  model->add_option("--scale", model_cmd.scale, "unit scale to metres (0.001 for a mesh in mm)");
+  model->add_option("--name", model_cmd.name, "model name (default: the file stem)");
+  model->add_option("--out", model_cmd.out, "model file to write (YAML)");
+
+  RecognizeCommand rec_cmd;
+  auto* recognize = cli.add_subcommand("recognize", "Recognize objects in a depth image from disk (real-sensor path)");
+  recognize->add_option("--depth", rec_cmd.depth, "16-bit depth PNG (BOP depth_scale) or ASCII PLY cloud (camera frame)")->required();
+  recognize->add_option("--camera", rec_cmd.camera, "camera JSON (fx, fy, cx, cy, width, height, depth_scale[, X_WC])")->required();
+  recognize->add_option("--model", rec_cmd.models, "model file(s) (YAML)")->required();
+  recognize->add_option("--gt", rec_cmd.gt, "ground truth JSON to evaluate against");
+  recognize->add_option("--scene", rec_cmd.scene, "scene YAML whose recognition parameters to use");
+  recognize->add_option("--out", rec_cmd.out, "output folder (detections.json, overlay.png, hough.png)");
+
+#ifdef BINPICK_WITH_SIM
+  RenderCommand render_cmd;
+  auto* render = cli.add_subcommand("render", "Drop and settle a scene, then write what the range finder sees");
+  render->add_option("scene", render_cmd.scene, "scene YAML (default: the embedded default scene)");
+  render->add_option("--out", render_cmd.out, "output folder")->required();
+  render->add_option("--seed", render_cmd.seed, "master seed (default: the scene's)");
+
+  RunCommand run_cmd;
+  std::string run_condition;
+  auto* run = cli.add_subcommand("run", "One bin-picking trial in closed loop (default: the embedded 20-casting scene)");
+  run->add_option("scene", run_cmd.scene, "scene YAML (default: the embedded default scene)");
+  run->add_option("--out", run_cmd.out, "output folder (picks.jsonl, summary.json, pictures)");
+  run->add_option("--seed", run_cmd.seed, "master seed (default: the scene's)");
+  run->add_option("--trial", run_cmd.trial, "trial index within the seed (default 0)");
+  run->add_option("--condition", run_condition, "known | detected | detected+possible (default: the scene's)");
+
+  BatchCommand batch_cmd;
+  std::string batch_condition;
+  auto* trials = cli.add_subcommand("trials", "Seeded Monte-Carlo batch with Wilson intervals; resumable");
+  auto* gate = cli.add_subcommand("gate", "Run a batch; exit 1 when the lower Wilson bound of pick success is below --min-success");
+  for (auto* sub : {trials, gate}) {
+    sub->add_option("scene", batch_cmd.scene, "scene YAML (default: the embedded default scene)");
+    sub->add_option("--trials", batch_cmd.options.trials, "number of trials")->check(CLI::PositiveNumber);
+    sub->add_option("--seed", batch_cmd.seed, "master seed (default: the scene's)");
+    sub->add_option("--jobs", batch_cmd.options.jobs, "parallel jobs")->check(CLI::Range(1, 256));
+    sub->add_option("--condition", batch_condition, "known | detected | detected+possible (default: the scene's)");
+    sub->add_option("--out", batch_cmd.options.out_dir, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)");
+  }
+  trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out");
+  gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")->required()->check(CLI::Range(0.0, 1.0));
+#endif
 
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return cli.exit(e) == 0 ? 0 : 2;
+    const int code = cli.exit(e);
+    return code == 0 ? 0 : 2;
   }
+  spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
+  spdlog::set_pattern("binpick: %l: %v");
   try {
-    if (validate->parsed()) {
-      const Scene scene = load_scene(scene_path);
-      std::printf("%s: ok (%d objects of %zu models)\n", scene_path.c_str(), scene.object_count(), scene.objects.size());
+    if (validate->parsed()) return validate_scene_files(scene_path);
+    if (model->parsed()) return run_model_command(model_cmd);
+    if (recognize->parsed()) return run_recognize_command(rec_cmd);
+#ifdef BINPICK_WITH_SIM
+    if (render->parsed()) return run_render_command(render_cmd);
+    if (run->parsed()) {
+      run_cmd.condition = parse_condition(run_condition);
+      return run_run_command(run_cmd);
     }
+    if (trials->parsed() || gate->parsed()) {
+      batch_cmd.options.condition = parse_condition(batch_condition);
+      batch_cmd.gate = gate->parsed();
+      if (batch_cmd.options.out_dir == "binpick-trials" && batch_cmd.gate) batch_cmd.options.out_dir = "binpick-gate";
+      return run_batch_command(batch_cmd);
+    }
+#endif
     return 0;
   } catch (const InputError& e) {
     std::fprintf(stderr, "binpick: error: %s\n", e.what());

@@ -1,0 +1,49 @@
+// One bin-picking trial in closed loop (DESIGN.md §8): drop -> { render -> recognize -> plan ->
+// execute -> resettle } until the bin is empty, K consecutive failures, no safe pick, or the
+// attempt limit. Records are JSON so trials can stream them and summaries can be recomputed.
+#pragma once
+
+#include "binpick/core/object_model.hpp"
+#include "binpick/core/scene.hpp"
+#include "binpick/planning/robot_model.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace binpick::app {
+
+using Json = nlohmann::ordered_json;
+
+/// What every trial of a batch shares, loaded once: the scene, its models (one per
+/// scene.objects entry) and the robot (when the arm is on).
+struct TrialContext {
+  Scene scene;
+  std::vector<ObjectModel> models;
+  std::optional<planning::RobotModel> robot;
+};
+
+/// Loads the models and the robot a scene refers to. Throws InputError for bad files.
+TrialContext load_context(const Scene& scene);
+
+struct TrialOptions {
+  std::optional<Condition> condition;      ///< overrides scene.planning.condition
+  std::filesystem::path image_dir;         ///< first frame's pictures go here (empty = none)
+  std::function<void(const Json& pick)> on_pick;  ///< called after every attempt (for `run`)
+};
+
+/// A trial's deterministic record (identical for the same seed and build) and its wall-clock
+/// timings, which are kept apart so that logs compare bit for bit.
+struct TrialOutput {
+  Json record;
+  Json timings;
+};
+
+/// Runs trial `trial` of master seed `seed`: its random streams are (seed, trial, name) only.
+TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options);
+
+}  // namespace binpick::app

@@ -1,0 +1,125 @@
+// Subcommands that drive the simulator: render, run, trials, gate.
+#include "binpick/app/batch.hpp"
+#include "binpick/app/commands.hpp"
+#include "binpick/core/error.hpp"
+#include "binpick/core/file_util.hpp"
+#include "binpick/render/range_finder.hpp"
+#include "binpick/sim/world.hpp"
+#include "json_util.hpp"
+
+#include <cstdio>
+#include <fstream>
+
+namespace binpick::app {
+
+int run_render_command(const RenderCommand& command) {
+  const Scene scene = load_scene_or_default(command.scene);
+  const TrialContext context = load_context(scene);
+  const std::uint64_t seed = command.seed.value_or(scene.seed);
+  Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
+  sim::World world(scene, context.models);
+  const sim::SettleReport settled = world.populate(drop_rng);
+  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
+  std::vector<int> mesh_of_model;
+  for (const auto& m : context.models) mesh_of_model.push_back(range_finder.add_mesh(m.mesh));
+  std::vector<RenderInstance> instances;
+  std::vector<int> instance_model;
+  for (const auto& s : world.ground_truth()) {
+    if (!s.in_bin) continue;
+    instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
+    instance_model.push_back(s.model);
+  }
+  const Camera camera = scene.make_camera();
+  const Frame frame = range_finder.render(instances, camera.X_WC);
+  const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
+  const auto visibility = range_finder.visibility(frame, instances, camera.X_WC);
+
+  const std::filesystem::path dir = command.out;
+  std::filesystem::create_directories(dir);
+  const double depth_scale = 0.1;  // mm per unit: 0.1 mm steps up to 6.5 m
+  write_depth_png(depth, dir / "depth.png", depth_scale);
+  write_camera_json(camera, depth_scale, dir / "camera.json");
+  write_label_png(frame.label, dir / "label.png");
+  write_ply(depth, camera, dir / "cloud.ply");
+  write_depth_colormap_png(depth, dir / "depth_color.png");
+  write_depth_colormap_png(frame.depth, dir / "depth_ideal_color.png");
+  Json gt = Json::array();
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    Json j = pose_to_json(instances[i].X_WO);
+    j["id"] = instances[i].label - 1;
+    j["model"] = instance_model[i];
+    j["visible_pixels"] = visibility[i].visible_pixels;
+    j["visible_fraction"] = visibility[i].fraction;
+    gt.push_back(j);
+  }
+  Json support = Json::array();
+  for (const auto& [upper, lower] : world.support_graph()) support.push_back({upper, lower});
+  const Json gt_file{{"objects", gt}, {"support", support}, {"settled", settled.settled}, {"settle_time", settled.settle_time},
+                     {"left_bin", settled.left_bin}};
+  write_atomically(dir / "scene_gt.json", [&](std::ostream& os) { os << gt_file.dump(2) << '\n'; });
+  std::printf("%zu objects settled in %.2f s (simulated)%s; %zu of %d pixels have a return\n", instances.size(),
+              settled.settle_time, settled.settled ? "" : " (not fully settled)", depth.valid_count(),
+              depth.width * depth.height);
+  std::printf("wrote %s/{depth.png, camera.json, label.png, cloud.ply, depth_color.png, depth_ideal_color.png, scene_gt.json}\n",
+              dir.string().c_str());
+  return 0;
+}
+
+int run_run_command(const RunCommand& command) {
+  const Scene scene = load_scene_or_default(command.scene);
+  const TrialContext context = load_context(scene);
+  const std::uint64_t seed = command.seed.value_or(scene.seed);
+  const std::filesystem::path dir = command.out;
+  std::filesystem::create_directories(dir);
+  std::ofstream picks(dir / "picks.jsonl", std::ios::trunc);
+  require_input(static_cast<bool>(picks), (dir / "picks.jsonl").string() + ": cannot write");
+  TrialOptions options;
+  options.condition = command.condition;
+  options.image_dir = dir;
+  std::printf("binpick run: scene '%s', seed %llu, trial %llu\n", scene.name.c_str(), static_cast<unsigned long long>(seed),
+              static_cast<unsigned long long>(command.trial));
+  std::printf("  pick  in bin  planes  votes  detected  possible  rejected  outcome\n");
+  options.on_pick = [&](const Json& pick) {
+    picks << pick.dump() << '\n';
+    picks.flush();
+    const auto& r = pick["recognition"];
+    std::string outcome = pick["outcome"].get<std::string>();
+    if (pick.contains("hit")) outcome += " (" + pick["hit"].get<std::string>() + " " + pick["hit_part"].get<std::string>() + ")";
+    if (pick.contains("target_actual") && pick["outcome"] == "success") outcome += " object " + std::to_string(pick["target_actual"].get<int>());
+    std::printf("  %4d  %6d  %6d  %5lld  %8d  %8d  %8zu  %s\n", pick["attempt"].get<int>() + 1, pick["in_bin"].get<int>(),
+                r["planes"].get<int>(), r["votes"].get<long long>(), r["detected"].get<int>(), r["possible"].get<int>(),
+                pick["rejected"].size(), outcome.c_str());
+    std::fflush(stdout);
+  };
+  const TrialOutput out = run_trial(context, seed, command.trial, options);
+  Json summary = summarize({out.record}, {out.timings});
+  summary["trial"] = out.record;
+  summary["trial"].erase("picks");
+  write_atomically(dir / "summary.json", [&](std::ostream& os) { os << summary.dump(2) << '\n'; });
+  write_atomically(dir / "timings.json", [&](std::ostream& os) { os << out.timings.dump(2) << '\n'; });
+  std::printf("\n%d of %d objects picked in %d attempts; trial ended: %s\n", out.record["successes"].get<int>(),
+              out.record["objects"].get<int>(), out.record["attempts"].get<int>(), out.record["stop"].get<std::string>().c_str());
+  std::fputs(format_summary(summary).c_str(), stdout);
+  std::printf("wrote %s/{picks.jsonl, summary.json, timings.json, depth.png, camera.json, depth_color.png, overlay.png, hough.png}\n",
+              dir.string().c_str());
+  return 0;
+}
+
+int run_batch_command(const BatchCommand& command) {
+  const Scene scene = load_scene_or_default(command.scene);
+  const TrialContext context = load_context(scene);
+  BatchOptions options = command.options;
+  options.seed = command.seed.value_or(scene.seed);
+  const Json summary = run_batch(context, options);
+  std::fputs(format_summary(summary).c_str(), stdout);
+  std::printf("wrote %s/{run.json, trials.jsonl, timings.jsonl, summary.json}\n", options.out_dir.string().c_str());
+  if (!command.gate) return 0;
+  const double low = summary["pick_success"]["low"].get<double>();
+  const double rate = summary["pick_success"]["rate"].get<double>();
+  const bool pass = low >= command.min_success;
+  std::printf("gate: pick success %.1f %%, lower 95 %% Wilson bound %.1f %% %s threshold %.1f %%: %s\n", 100 * rate, 100 * low,
+              pass ? ">=" : "<", 100 * command.min_success, pass ? "PASS" : "FAIL");
+  return pass ? 0 : 1;
+}
+
+}  // namespace binpick::app

@@ -1,0 +1,232 @@
+// The closed loop of one trial. Honesty: recognition gets only the sensed depth image and the
+// camera; planning gets only recognition's output (ground-truth boxes only in `known`); ground
+// truth is read to render the scene and, afterwards, to judge what happened.
+#include "binpick/app/images.hpp"
+#include "binpick/app/trial.hpp"
+#include "binpick/planning/environment.hpp"
+#include "binpick/planning/planner.hpp"
+#include "binpick/recognition/evaluate.hpp"
+#include "binpick/recognition/recognize.hpp"
+#include "binpick/render/range_finder.hpp"
+#include "binpick/sim/world.hpp"
+
+#include <chrono>
+#include <cmath>
+
+namespace binpick::app {
+namespace {
+
+double ms_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+Json vec_json(const Eigen::Vector3d& v) {
+  // Rounded to 0.1 µm / 1e-7 rad so logs stay readable; still bit-stable for identical runs.
+  auto r = [](double x) { return std::round(x * 1e7) / 1e7; };
+  return Json::array({r(v.x()), r(v.y()), r(v.z())});
+}
+
+Json pose_json(const Pose& X) {
+  const Eigen::AngleAxisd aa(X.linear());
+  return Json{{"position", vec_json(X.translation())}, {"rotation_vector", vec_json(aa.angle() * aa.axis())}};
+}
+
+/// What the planner knew about a ground-truth object it hit: "detected" (a reliable or known
+/// box sits on it), "possible-only" (only an uncertain box covers it), else "undetected".
+std::string classify_hit(const ObjectModel& model, const Pose& X_WO, const Environment& env) {
+  const OrientedBox truth = planning::object_box_W(model, X_WO);
+  const Eigen::Vector3d centre = truth.X_AB.translation();
+  const double near = 0.25 * model.diameter;
+  bool possible = false;
+  for (const auto& box : env.boxes) {
+    if (box.kind == BoxKind::kBin) continue;
+    const bool close = (box.box_W.X_AB.translation() - centre).norm() <= near;
+    if ((box.kind == BoxKind::kReliable || box.kind == BoxKind::kKnown) && close) return "detected";
+    if (box.kind == BoxKind::kUncertain && (close || box.box_W.contains(centre, 0.005))) possible = true;
+  }
+  return possible ? "possible-only" : "undetected";
+}
+
+Json stats_json(const recognition::RecognitionStats& s) {
+  return Json{{"planes", s.planes},        {"cylinders", s.cylinders},   {"scene_pairs", s.scene_pairs},
+              {"comparisons", s.comparisons}, {"votes", s.votes},        {"peaks", s.peaks},
+              {"high_peaks", s.high_peaks}, {"low_peaks", s.low_peaks}, {"detected", s.detected},
+              {"possible", s.possible}};
+}
+
+Json rejection_json(const Rejection& r) {
+  return Json{{"candidate", r.candidate}, {"reason", r.reason}, {"part", r.part}, {"hit", to_string(r.hit_kind)},
+              {"hit_source", r.hit_source}, {"at", std::round(r.at_fraction * 1000) / 1000}, {"detail", r.detail}};
+}
+
+}  // namespace
+
+TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options) {
+  const Scene& scene = context.scene;
+  PlanningParams planning_params = scene.planning;
+  if (options.condition) planning_params.condition = *options.condition;
+  const Condition condition = planning_params.condition;
+  const planning::RobotModel* robot = planning_params.arm && context.robot ? &*context.robot : nullptr;
+
+  Rng drop_rng = make_rng(seed, trial, "drop");
+  Rng sensor_rng = make_rng(seed, trial, "sensor");
+  TrialOutput out;
+  Json& record = out.record;
+  Json& timings = out.timings;
+  record["trial"] = trial;
+  record["seed"] = seed;
+  record["condition"] = to_string(condition);
+  timings["trial"] = trial;
+
+  auto t0 = std::chrono::steady_clock::now();
+  sim::World world(scene, context.models);
+  const sim::SettleReport populated = world.populate(drop_rng);
+  timings["drop_ms"] = ms_since(t0);
+  const int objects = static_cast<int>(world.in_bin().size());
+  record["objects"] = objects;
+  record["left_bin_at_drop"] = populated.left_bin.size();
+  record["settled"] = populated.settled;
+
+  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
+  std::vector<int> mesh_of_model;
+  for (const auto& model : context.models) mesh_of_model.push_back(range_finder.add_mesh(model.mesh));
+  const Camera camera = scene.make_camera();
+
+  Json picks = Json::array();
+  Json pick_timings = Json::array();
+  int attempts = 0, successes = 0, consecutive_failures = 0;
+  Json hits = {{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
+  int grasp_misses = 0;
+  std::string stop;
+  for (int frame_index = 0;; ++frame_index) {
+    const std::vector<int> remaining = world.in_bin();
+    if (remaining.empty()) { stop = "bin-empty"; break; }
+    if (attempts >= scene.loop.max_attempts) { stop = "max-attempts"; break; }
+    if (consecutive_failures >= scene.loop.max_consecutive_failures) { stop = "consecutive-failures"; break; }
+
+    // --- the simulator's side: render what the sensor would see
+    const auto truth = world.ground_truth();
+    std::vector<RenderInstance> instances;
+    std::vector<std::pair<int, Pose>> known;
+    for (const auto& s : truth) {
+      if (!s.in_bin) continue;
+      instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
+      known.emplace_back(s.model, s.X_WO);
+    }
+    Json t;
+    auto ts = std::chrono::steady_clock::now();
+    const Frame frame = range_finder.render(instances, camera.X_WC);
+    const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
+    t["render_ms"] = ms_since(ts);
+
+    // --- recognition: the depth image and the camera, nothing else
+    ts = std::chrono::steady_clock::now();
+    const recognition::RecognitionResult rec = recognition::recognize(context.models, depth, camera, scene.recognition);
+    t["recognize_ms"] = ms_since(ts);
+
+    // --- planning: recognition's output (ground truth only in `known`)
+    ts = std::chrono::steady_clock::now();
+    const Environment env = planning::build_environment(context.models, rec.detected, rec.possible, condition, scene.bin,
+                                                        condition == Condition::kKnown ? known : std::vector<std::pair<int, Pose>>{});
+    const PickPlan plan = planning::plan_pick(context.models, rec.detected, env, planning_params, robot);
+    t["plan_ms"] = ms_since(ts);
+
+    if (frame_index == 0 && !options.image_dir.empty()) {
+      write_depth_png(depth, options.image_dir / "depth.png", 0.1);
+      write_camera_json(camera, 0.1, options.image_dir / "camera.json");
+      write_depth_colormap_png(depth, options.image_dir / "depth_color.png");
+      write_overlay_png(options.image_dir / "overlay.png", depth, camera, env, rec, &plan);
+      write_hough_png(options.image_dir / "hough.png", rec.hough);
+    }
+
+    Json pick;
+    pick["trial"] = trial;
+    pick["attempt"] = frame_index;
+    pick["condition"] = to_string(condition);
+    pick["in_bin"] = remaining.size();
+    pick["recognition"] = stats_json(rec.stats);
+    {
+      // Judged afterwards against ground truth; nothing here reaches recognition or planning.
+      const auto visibility = range_finder.visibility(frame, instances, camera.X_WC);
+      std::vector<recognition::GroundTruthObject> gt;
+      for (std::size_t i = 0; i < instances.size(); ++i)
+        gt.push_back({instances[i].label - 1, known[i].first, instances[i].X_WO, visibility[i].fraction});
+      const auto e = recognition::evaluate(context.models, rec, gt);
+      pick["evaluation"] = Json{{"correct", e.correct}, {"false", e.false_detections}, {"visible", e.visible_objects},
+                                {"visible_correct", e.visible_correct}, {"undetected_covered", e.undetected_covered},
+                                {"undetected", e.undetected}};
+    }
+    Json rejected = Json::array();
+    for (const auto& r : plan.rejected) rejected.push_back(rejection_json(r));
+    pick["rejected"] = rejected;
+    if (!plan.found) {
+      pick["outcome"] = "no-safe-pick";
+      picks.push_back(pick);
+      t["execute_ms"] = 0.0;
+      pick_timings.push_back(t);
+      if (options.on_pick) options.on_pick(pick);
+      stop = "no-safe-pick";
+      break;
+    }
+    pick["target"] = plan.target;
+    pick["target_estimated"] = pose_json(rec.detected[plan.target].X_WO);
+
+    // --- execution in physics, judged against ground truth
+    ts = std::chrono::steady_clock::now();
+    const sim::PickOutcome outcome = world.execute_pick(plan, planning_params.gripper);
+    t["execute_ms"] = ms_since(ts);
+    ++attempts;
+    const auto state_of = [&truth](int id) -> const sim::ObjectState* {
+      for (const auto& s : truth)
+        if (s.id == id) return &s;
+      return nullptr;
+    };
+    pick["target_actual"] = outcome.grasped;
+    if (const auto* s = state_of(outcome.grasped)) pick["target_actual_pose"] = pose_json(s->X_WO);
+    std::string hit = "none";
+    if (outcome.kind == sim::PickOutcome::kCollision) {
+      if (outcome.hit_bin) {
+        hit = "bin";
+      } else if (const auto* s = state_of(outcome.hit_object)) {
+        hit = classify_hit(context.models[s->model], s->X_WO, env);
+      }
+      hits[hit] = hits[hit].get<int>() + 1;
+      pick["outcome"] = "collision";
+      pick["hit"] = hit;
+      pick["hit_object"] = outcome.hit_object;
+      pick["hit_part"] = outcome.hit_part;
+      pick["hit_at"] = std::round(outcome.at_fraction * 1000) / 1000;
+    } else if (outcome.kind == sim::PickOutcome::kGraspMiss) {
+      ++grasp_misses;
+      pick["outcome"] = "grasp-miss";
+    } else if (outcome.kind == sim::PickOutcome::kSuccess) {
+      pick["outcome"] = "success";
+    } else {
+      pick["outcome"] = "not-executed";
+    }
+    if (outcome.kind == sim::PickOutcome::kSuccess) {
+      ++successes;
+      consecutive_failures = 0;
+    } else {
+      ++consecutive_failures;
+    }
+    picks.push_back(pick);
+    pick_timings.push_back(t);
+    if (options.on_pick) options.on_pick(pick);
+  }
+  record["attempts"] = attempts;
+  record["successes"] = successes;
+  record["grasp_misses"] = grasp_misses;
+  record["collisions"] = hits;
+  record["picked"] = successes;
+  record["remaining"] = world.in_bin().size();
+  record["cleared"] = world.in_bin().empty();
+  record["stop"] = stop;
+  record["status"] = "ok";
+  record["picks"] = picks;
+  timings["picks"] = pick_timings;
+  timings["total_ms"] = ms_since(t0);
+  return out;
+}
+
+}  // namespace binpick::app

@@ -1,0 +1,14 @@
+# The paper's simulation (§7): 20 polyhedral blocks lying apart on the floor, every one at least
+# partly visible (self-occlusion only), seen by the light-section range finder.
+name: paper-sim20
+seed: 1
+objects:
+  - model: ../models/block/block.yaml
+    count: 20
+sensor:
+  preset: light-section
+drop:
+  layout: paper-sim
+planning:
+  condition: detected+possible
+  arm: false
