@@ -2,6 +2,9 @@
 # partly visible (self-occlusion only), seen by the light-section range finder.
 name: paper-sim20
 seed: 1
+# A wider, shallower tray than the default bin so 20 blocks fit apart and stay in view.
+bin:
+  inner_size: [0.56, 0.42, 0.08]
 objects:
   - model: ../models/block/block.yaml
     count: 20

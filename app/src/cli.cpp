@@ -90,6 +90,16 @@ int run_cli(int argc, char** argv) {
     sub->add_option("--out", batch_cmd.options.out_dir, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)");
   }
   trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out");
+  PaperCommand paper_cmd;
+  auto* sim20 = cli.add_subcommand("paper-sim20", "The paper's 20-object simulation (§7) over seeds: its numbers beside ours");
+  sim20->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-sim20.yaml)");
+  sim20->add_option("--seeds", paper_cmd.seeds, "number of seeds")->check(CLI::PositiveNumber);
+  sim20->add_option("--out", paper_cmd.out, "output folder");
+  auto* conditions = cli.add_subcommand("paper-conditions", "Figs. 7-9: known / detected / detected+possible over N trials each");
+  conditions->add_option("--scene", paper_cmd.scene, "scene (default: the embedded default scene)");
+  conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::PositiveNumber);
+  conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
+  conditions->add_option("--out", paper_cmd.out, "output folder");
   gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")->required()->check(CLI::Range(0.0, 1.0));
 #endif
 
@@ -111,6 +121,8 @@ int run_cli(int argc, char** argv) {
       run_cmd.condition = parse_condition(run_condition);
       return run_run_command(run_cmd);
     }
+    if (sim20->parsed()) return run_paper_sim20_command(paper_cmd);
+    if (conditions->parsed()) return run_paper_conditions_command(paper_cmd);
     if (trials->parsed() || gate->parsed()) {
       batch_cmd.options.condition = parse_condition(batch_condition);
       batch_cmd.gate = gate->parsed();

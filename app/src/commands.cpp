@@ -29,7 +29,9 @@ int validate_scene_files(const std::string& scene_path) {
 int run_model_command(const ModelCommand& command) {
   const std::filesystem::path mesh_path = command.mesh;
   const std::string name = command.name.empty() ? mesh_path.stem().string() : command.name;
-  ObjectModel model = extract_model(load_mesh(mesh_path, command.scale), name);
+  // The file's path names the model in messages; the short name is what the model file records.
+  ObjectModel model = extract_model(load_mesh(mesh_path, command.scale), mesh_path.string());
+  model.name = name;
   model.source = mesh_path;
   std::fputs(describe_model(model).c_str(), stdout);
   if (!command.out.empty()) {

@@ -29,6 +29,13 @@ Json evaluation_to_json(const recognition::EvaluationResult& e) {
               {"pr_curve", pr}};
 }
 
+Json evaluation_to_json_brief(const recognition::EvaluationResult& e) {
+  Json j = evaluation_to_json(e);
+  j.erase("objects");
+  j.erase("pr_curve");
+  return j;
+}
+
 Json evaluate_against_file(const std::vector<ObjectModel>& models, const recognition::RecognitionResult& result,
                            const std::filesystem::path& gt_file) {
   const std::string name = gt_file.string();
