@@ -83,7 +83,7 @@ int run_cli(int argc, char** argv) {
   auto* gate = cli.add_subcommand("gate", "Run a batch; exit 1 when the lower Wilson bound of pick success is below --min-success");
   for (auto* sub : {trials, gate}) {
     sub->add_option("scene", batch_cmd.scene, "scene YAML (default: the embedded default scene)");
-    sub->add_option("--trials", batch_cmd.options.trials, "number of trials")->check(CLI::PositiveNumber);
+    sub->add_option("--trials", batch_cmd.options.trials, "number of trials")->check(CLI::Range(1, 1000000));
     sub->add_option("--seed", batch_cmd.seed, "master seed (default: the scene's)");
     sub->add_option("--jobs", batch_cmd.options.jobs, "parallel jobs")->check(CLI::Range(1, 256));
     sub->add_option("--condition", batch_condition, "known | detected | detected+possible (default: the scene's)");
@@ -93,11 +93,11 @@ int run_cli(int argc, char** argv) {
   PaperCommand paper_cmd;
   auto* sim20 = cli.add_subcommand("paper-sim20", "The paper's 20-object simulation (§7) over seeds: its numbers beside ours");
   sim20->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-sim20.yaml)");
-  sim20->add_option("--seeds", paper_cmd.seeds, "number of seeds")->check(CLI::PositiveNumber);
+  sim20->add_option("--seeds", paper_cmd.seeds, "number of seeds")->check(CLI::Range(1, 1000000));
   sim20->add_option("--out", paper_cmd.out, "output folder");
   auto* conditions = cli.add_subcommand("paper-conditions", "Figs. 7-9: known / detected / detected+possible over N trials each");
   conditions->add_option("--scene", paper_cmd.scene, "scene (default: the embedded default scene)");
-  conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::PositiveNumber);
+  conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::Range(1, 1000000));
   conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
   conditions->add_option("--out", paper_cmd.out, "output folder");
   gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")->required()->check(CLI::Range(0.0, 1.0));
@@ -106,8 +106,13 @@ int run_cli(int argc, char** argv) {
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = cli.exit(e);
-    return code == 0 ? 0 : 2;
+    if (e.get_exit_code() == 0) return cli.exit(e);  // --help, --version
+    // One line, like every other bad input.
+    std::string what = e.what();
+    for (auto& c : what)
+      if (c == '\n') c = ' ';
+    std::fprintf(stderr, "binpick: error: %s (see --help)\n", what.c_str());
+    return 2;
   }
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
   spdlog::set_pattern("binpick: %l: %v");

@@ -1,0 +1,336 @@
+#include "binpick/planning/environment.hpp"
+#include "binpick/planning/kinematics.hpp"
+#include "binpick/planning/planner.hpp"
+
+#include "binpick/core/error.hpp"
+#include "planning_fixtures.hpp"
+
+#include <gtest/gtest.h>
+
+namespace binpick::planning {
+namespace {
+
+using testing::at;
+using testing::Fig16;
+
+PlanningParams gripper_only() {
+  PlanningParams p;
+  p.arm = false;
+  return p;
+}
+
+TEST(PlanPick, Fig16PossibleObjectBlocksTheTopObjectSoTheNextIsPicked) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{});
+  const PickPlan plan = plan_pick(s.models, s.detected, env, gripper_only(), nullptr);
+  ASSERT_TRUE(plan.found);
+  EXPECT_EQ(plan.target, 1);
+  ASSERT_EQ(plan.rejected.size(), 1u);
+  const Rejection& r = plan.rejected[0];
+  EXPECT_EQ(r.candidate, 0);
+  EXPECT_EQ(r.reason, "collision");
+  EXPECT_EQ(r.part, "finger_+y");
+  EXPECT_EQ(r.hit_kind, BoxKind::kUncertain);
+  EXPECT_EQ(r.hit_source, 0);
+  // The fingertip (5 mm past the grasp centre at z = 0.06) meets object 3's top (z = 0.06)
+  // 5 mm before the grasp: 1 - 0.005 / 0.25.
+  EXPECT_NEAR(r.at_fraction, 0.98, 1e-3);
+  EXPECT_NEAR(plan.X_WG_grasp.translation().x(), -0.10, 1e-12);
+  EXPECT_NEAR(plan.X_WG_grasp.linear().col(2).z(), -1.0, 1e-12);  // straight down
+  EXPECT_DOUBLE_EQ(plan.jaw_opening, 0.07);
+}
+
+TEST(PlanPick, Fig16DetectedOnlyPicksTheBlockedObject) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
+  const PickPlan plan = plan_pick(s.models, s.detected, env, gripper_only(), nullptr);
+  ASSERT_TRUE(plan.found);
+  EXPECT_EQ(plan.target, 0);
+  EXPECT_TRUE(plan.rejected.empty());
+}
+
+TEST(PlanPick, Fig16KnownConditionAlsoAvoidsObject3) {
+  Fig16 s;
+  const Environment env =
+      build_environment(s.models, s.detected, s.possible, Condition::kKnown, BinParams{}, s.known);
+  const PickPlan plan = plan_pick(s.models, s.detected, env, gripper_only(), nullptr);
+  ASSERT_TRUE(plan.found);
+  EXPECT_EQ(plan.target, 1);
+  ASSERT_EQ(plan.rejected.size(), 1u);
+  EXPECT_EQ(plan.rejected[0].hit_kind, BoxKind::kKnown);
+  EXPECT_EQ(plan.rejected[0].hit_source, 2);
+}
+
+TEST(PlanPick, WaypointsRunDownTheLineAndBackUp) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
+  PlanningParams p = gripper_only();
+  const PickPlan plan = plan_pick(s.models, s.detected, env, p, nullptr);
+  ASSERT_TRUE(plan.found);
+  ASSERT_EQ(plan.approach.size(), 126u);  // 0.25 m in 2 mm steps
+  ASSERT_EQ(plan.lift.size(), 126u);
+  EXPECT_NEAR(plan.approach.front().X_WG.translation().z(), 0.06 + 0.25, 1e-12);
+  EXPECT_TRUE(plan.approach.back().X_WG.isApprox(plan.X_WG_grasp));
+  EXPECT_TRUE(plan.lift.front().X_WG.isApprox(plan.X_WG_grasp));
+  EXPECT_NEAR(plan.lift.back().X_WG.translation().z(), 0.06 + 0.25, 1e-12);
+  for (std::size_t i = 1; i < plan.approach.size(); ++i)
+    EXPECT_LE((plan.approach[i].X_WG.translation() - plan.approach[i - 1].X_WG.translation()).norm(), 0.002 + 1e-12);
+}
+
+// A 2 mm plate across the line of the only candidate, well above it: must be found.
+TEST(PlanPick, TwoMillimetrePlateAcrossThePathIsDetected) {
+  Fig16 s;
+  std::vector<DetectedObject> only{s.detected[1]};
+  for (double thickness : {0.002, 0.0001}) {
+    Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+    EnvironmentBox plate;
+    plate.box_W.X_AB = at(-0.10, 0.0, 0.20);
+    plate.box_W.half_extents = Eigen::Vector3d(0.01, 0.01, 0.5 * thickness);
+    plate.kind = BoxKind::kUncertain;
+    plate.source = 7;
+    env.boxes.push_back(plate);
+    const PickPlan plan = plan_pick(s.models, only, env, gripper_only(), nullptr);
+    EXPECT_FALSE(plan.found) << thickness;
+    ASSERT_EQ(plan.rejected.size(), 1u);
+    EXPECT_EQ(plan.rejected[0].part, "palm");
+    EXPECT_EQ(plan.rejected[0].hit_source, 7);
+    // The palm's underside (0.065 m behind G) meets the plate's top (0.20 + t/2) with G at
+    // 0.135 + t/2, i.e. s = 0.115 + t/2 above the grasp at z = 0.02.
+    EXPECT_NEAR(plan.rejected[0].at_fraction, 1.0 - (0.115 + 0.5 * thickness) / 0.25, 1e-9);
+  }
+  // A vertical 2 mm sheet between the fingers' paths is hit by the palm, not missed.
+  Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+  EnvironmentBox sheet;
+  sheet.box_W.X_AB = at(-0.10, 0.0, 0.15);
+  sheet.box_W.half_extents = Eigen::Vector3d(0.001, 0.001, 0.02);
+  sheet.kind = BoxKind::kReliable;
+  sheet.source = 9;
+  env.boxes.push_back(sheet);
+  const PickPlan plan = plan_pick(s.models, only, env, gripper_only(), nullptr);
+  EXPECT_FALSE(plan.found);
+}
+
+TEST(PlanPick, PlateJustBesideThePathIsNotACollision) {
+  Fig16 s;
+  std::vector<DetectedObject> only{s.detected[1]};
+  Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+  EnvironmentBox plate;
+  // Palm spans x in [-0.14, -0.06]: the plate starts 0.5 mm beyond it.
+  plate.box_W.X_AB = at(-0.10 + 0.04 + 0.0005 + 0.01, 0.0, 0.20);
+  plate.box_W.half_extents = Eigen::Vector3d(0.01, 0.01, 0.001);
+  env.boxes.push_back(plate);
+  EXPECT_TRUE(plan_pick(s.models, only, env, gripper_only(), nullptr).found);
+}
+
+TEST(PlanPick, ZeroCandidatesIsNoSafePickWithoutReasons) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, {}, s.possible, Condition::kDetectedPossible, BinParams{});
+  const PickPlan plan = plan_pick(s.models, {}, env, gripper_only(), nullptr);
+  EXPECT_FALSE(plan.found);
+  EXPECT_EQ(plan.target, -1);
+  EXPECT_TRUE(plan.rejected.empty());
+}
+
+TEST(PlanPick, FloorBlocksFingersReachingBelowIt) {
+  Fig16 s;
+  std::vector<DetectedObject> low{s.detected[1]};
+  low[0].X_WO = at(-0.10, 0.0, 0.002);  // grasp centre 2 mm above the floor, tips 3 mm below it
+  const Environment env = build_environment(s.models, low, {}, Condition::kDetected, BinParams{});
+  const PickPlan plan = plan_pick(s.models, low, env, gripper_only(), nullptr);
+  EXPECT_FALSE(plan.found);
+  ASSERT_EQ(plan.rejected.size(), 1u);
+  EXPECT_EQ(plan.rejected[0].hit_kind, BoxKind::kBin);
+  EXPECT_EQ(plan.rejected[0].hit_source, 0);
+}
+
+TEST(PlanPick, TiltedJawAxisGivesTiltedApproachAndSteepOnesNone) {
+  ObjectModel m = testing::block_model();
+  const Pose X_WO = at(0, 0, 0.05) * Pose(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
+  const auto grasps = grasp_candidates(m, X_WO, false);
+  ASSERT_EQ(grasps.size(), 1u);
+  EXPECT_NEAR(grasps[0].tilt, 0.5, 1e-9);
+  EXPECT_NEAR(grasps[0].X_WG.linear().col(1).dot(X_WO.linear() * Eigen::Vector3d::UnitY()), 1.0, 1e-12);
+  EXPECT_EQ(grasp_candidates(m, X_WO, true).size(), 2u);
+  const Pose steep = at(0, 0, 0.05) * Pose(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitX()));
+  EXPECT_TRUE(grasp_candidates(m, steep, false).empty());
+}
+
+TEST(PlanPick, RankerIsPluggableAndChecked) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
+  const Ranker lowest_first = [](const auto&, const auto& detected) {
+    std::vector<int> o(detected.size());
+    for (std::size_t i = 0; i < o.size(); ++i) o[i] = static_cast<int>(o.size() - 1 - i);
+    return o;
+  };
+  EXPECT_EQ(plan_pick(s.models, s.detected, env, gripper_only(), nullptr, lowest_first).target, 1);
+  const Ranker broken = [](const auto&, const auto&) { return std::vector<int>{0, 0}; };
+  try {
+    (void)plan_pick(s.models, s.detected, env, gripper_only(), nullptr, broken);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "planning: the ranker returned index 0 twice or out of range (2 detected objects)");
+  }
+  EXPECT_EQ(rank_highest_first(s.models, s.detected), (std::vector<int>{0, 1}));
+}
+
+TEST(PlanPick, BadInputsThrow) {
+  Fig16 s;
+  std::vector<DetectedObject> bad = s.detected;
+  bad[1].model = 3;
+  const Environment env = build_environment(s.models, s.detected, {}, Condition::kDetected, BinParams{});
+  try {
+    (void)plan_pick(s.models, bad, env, gripper_only(), nullptr);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "planning: detected object 1 has model index 3 (1 models)");
+  }
+  try {
+    (void)build_environment(s.models, bad, {}, Condition::kDetected, BinParams{});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "detected object 1: model index 3 is out of range (1 models)");
+  }
+  PlanningParams p = gripper_only();
+  p.sample_step = 0.0;
+  EXPECT_THROW((void)plan_pick(s.models, s.detected, env, p, nullptr), InputError);
+}
+
+// ---- with the project's arm ----
+
+class PlanPickArm : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { arm_ = new RobotModel(load_project_arm(BINPICK_SOURCE_DIR)); }
+  static void TearDownTestSuite() { delete arm_; }
+  static RobotModel* arm_;
+};
+RobotModel* PlanPickArm::arm_ = nullptr;
+
+TEST_F(PlanPickArm, Fig16WithArmPicksObject2WithContinuousJointPath) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{});
+  PlanningParams p;
+  const PickPlan plan = plan_pick(s.models, s.detected, env, p, arm_);
+  ASSERT_TRUE(plan.found);
+  EXPECT_EQ(plan.target, 1);
+  ASSERT_FALSE(plan.approach.empty());
+  ASSERT_FALSE(plan.lift.empty());
+  const Pose X_FG = flange_to_gripper(p.gripper);
+  RobotModel arm = *arm_;
+  arm.X_FG = X_FG;
+  const std::vector<double>* previous = nullptr;
+  for (const Waypoint& w : plan.approach) {
+    ASSERT_EQ(w.q.size(), 6u);
+    EXPECT_TRUE(within_limits(arm, w.q));
+    const Pose X_WG = p.X_WRobotBase * gripper_pose(arm, w.q);
+    EXPECT_LT((X_WG.translation() - w.X_WG.translation()).norm(), 1e-4);
+    EXPECT_LT(rotation_angle_between(X_WG.linear(), w.X_WG.linear()), 1e-4);
+    EXPECT_EQ(w.arm_boxes_W.size(), 7u);
+    if (previous) {
+      for (int i = 0; i < 6; ++i) EXPECT_LT(std::abs(w.q[i] - (*previous)[i]), 0.3);
+    }
+    previous = &w.q;
+  }
+}
+
+TEST_F(PlanPickArm, UnreachableBinIsNoSafePickWithNoIkReasons) {
+  Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
+  PlanningParams p;
+  p.X_WRobotBase = at(3.0, 0.0, 0.0);
+  const PickPlan plan = plan_pick(s.models, s.detected, env, p, arm_);
+  EXPECT_FALSE(plan.found);
+  ASSERT_EQ(plan.rejected.size(), 4u);  // 2 candidates x 2 wrist turns
+  for (const Rejection& r : plan.rejected) {
+    EXPECT_EQ(r.reason, "no-ik");
+    EXPECT_EQ(r.part, "arm");
+  }
+}
+
+TEST_F(PlanPickArm, ArmLinkHittingATallObstacleIsReported) {
+  Fig16 s;
+  std::vector<DetectedObject> only{s.detected[1]};
+  Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+  // A tall post between the robot (y = -0.45) and the target, clear of the gripper's own path.
+  EnvironmentBox post;
+  post.box_W.X_AB = at(-0.10, -0.22, 0.35);
+  post.box_W.half_extents = Eigen::Vector3d(0.15, 0.02, 0.35);
+  post.kind = BoxKind::kUncertain;
+  post.source = 4;
+  env.boxes.push_back(post);
+  PlanningParams p;
+  p.arm = false;
+  ASSERT_TRUE(plan_pick(s.models, only, env, p, arm_).found);
+  p.arm = true;
+  const PickPlan plan = plan_pick(s.models, only, env, p, arm_);
+  EXPECT_FALSE(plan.found);
+  ASSERT_FALSE(plan.rejected.empty());
+  EXPECT_EQ(plan.rejected[0].reason, "collision");
+  EXPECT_EQ(plan.rejected[0].part.rfind("link_", 0), 0u) << plan.rejected[0].part;
+  EXPECT_EQ(plan.rejected[0].hit_source, 4);
+}
+
+}  // namespace
+}  // namespace binpick::planning
+
+namespace binpick::planning {
+namespace {
+
+TEST(PlanPickLift, ObstacleAboveTheApproachStartIsHitWhileLifting) {
+  testing::Fig16 s;
+  std::vector<DetectedObject> only{s.detected[1]};
+  Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+  EnvironmentBox high;
+  high.box_W.X_AB = testing::at(-0.10, 0.0, 0.40);  // above the approach start (G at 0.27)
+  high.box_W.half_extents = Eigen::Vector3d(0.02, 0.02, 0.005);
+  high.kind = BoxKind::kUncertain;
+  env.boxes.push_back(high);
+  PlanningParams p;
+  p.arm = false;
+  EXPECT_TRUE(plan_pick(s.models, only, env, p, nullptr).found);
+  p.lift_height = 0.50;
+  const PickPlan plan = plan_pick(s.models, only, env, p, nullptr);
+  EXPECT_FALSE(plan.found);
+  ASSERT_EQ(plan.rejected.size(), 1u);
+  EXPECT_EQ(plan.rejected[0].part, "palm");
+  // Palm top (0.105 m behind G) meets the box bottom at 0.395: G at 0.29, s = 0.27 of 0.5.
+  EXPECT_NEAR(plan.rejected[0].at_fraction, 1.0 + 0.27 / 0.5, 1e-9);
+}
+
+}  // namespace
+}  // namespace binpick::planning
+
+namespace binpick::planning {
+namespace {
+
+// The closed loop needs the project's arm to reach the whole bin from its default mount (the
+// palm, 0.12 m along the jaw axis, keeps 1 cm from the walls at y = ±0.08).
+TEST(PlanPickArmWorkspace, ProjectArmPicksAtEveryCornerAndTheCentre) {
+  const RobotModel arm = load_project_arm(BINPICK_SOURCE_DIR);
+  const std::vector<ObjectModel> models{testing::block_model()};
+  for (double yaw : {0.0, M_PI / 2}) {
+    for (const auto& xy : {Eigen::Vector2d(0, 0), Eigen::Vector2d(0.13, 0.08), Eigen::Vector2d(-0.13, 0.08),
+                           Eigen::Vector2d(0.13, -0.08), Eigen::Vector2d(-0.13, -0.08)}) {
+      std::vector<DetectedObject> one(1);
+      one[0].X_WO = testing::at(xy.x(), xy.y(), 0.02, yaw);
+      const Environment env = build_environment(models, one, {}, Condition::kDetected, BinParams{});
+      const PickPlan plan = plan_pick(models, one, env, PlanningParams{}, &arm);
+      EXPECT_TRUE(plan.found) << xy.transpose() << " yaw " << yaw << ": "
+                              << (plan.rejected.empty() ? "" : plan.rejected[0].reason + " " + plan.rejected[0].detail);
+    }
+  }
+}
+
+TEST(PlanPickArmWorkspace, SameInputSamePlan) {
+  const RobotModel arm = load_project_arm(BINPICK_SOURCE_DIR);
+  testing::Fig16 s;
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{});
+  const PickPlan a = plan_pick(s.models, s.detected, env, PlanningParams{}, &arm);
+  const PickPlan b = plan_pick(s.models, s.detected, env, PlanningParams{}, &arm);
+  ASSERT_EQ(a.approach.size(), b.approach.size());
+  for (std::size_t i = 0; i < a.approach.size(); ++i) EXPECT_EQ(a.approach[i].q, b.approach[i].q);
+  EXPECT_EQ(a.rejected.size(), b.rejected.size());
+}
+
+}  // namespace
+}  // namespace binpick::planning
