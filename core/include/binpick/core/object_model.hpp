@@ -81,6 +81,7 @@ struct ObjectModel {
   std::vector<GraspPoint> grasps;
   std::vector<Eigen::Matrix3d> symmetries;   ///< discrete rotations R_O (identity included)
   Eigen::Vector3d continuous_symmetry_axis_O = Eigen::Vector3d::Zero();  ///< zero when none
+  Eigen::Vector3d symmetry_center_O = Eigen::Vector3d::Zero();  ///< symmetries rotate about this point
   std::vector<TriangleMesh> convex_parts;    ///< for physics; empty = decompose or hull
   double diameter = 0.0;                     ///< largest vertex distance (BOP)
 };

@@ -1,0 +1,3 @@
+name: bad_number
+mesh: open_box.stl
+density: heavy

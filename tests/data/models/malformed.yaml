@@ -1,0 +1,3 @@
+name: malformed
+mesh: [open_box.stl
+density: 1000

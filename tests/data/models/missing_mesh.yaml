@@ -1,0 +1,2 @@
+name: missing_mesh
+density: 1000

@@ -1,0 +1,3 @@
+name: unknown_format
+mesh: part.notamesh
+density: 1000

@@ -1,0 +1,3 @@
+name: typo
+mesh: open_box.stl
+densty: 7200
