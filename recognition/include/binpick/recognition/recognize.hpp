@@ -29,7 +29,13 @@ struct RecognitionStats {
   int low_peaks = 0;
   int detected = 0;
   int possible = 0;
-  std::size_t hough_bytes = 0; ///< accumulator memory
+  std::size_t hough_bytes = 0; ///< accumulator memory actually used (sparse), summed over models
+  std::size_t hough_dense_bytes = 0;  ///< what a dense int32 accumulator would need, summed over models
+  long long far_pairs = 0;     ///< scene pairs skipped as farther apart than the model (summed over models)
+  int invalid_vote_lines = 0;  ///< votes whose position line was empty (patch cannot fit the face)
+  int rejected_by_verify = 0;  ///< detections removed by the depth-consistency check
+  int suppressed = 0;          ///< duplicate detections removed (shared features)
+  int models_skipped = 0;      ///< models with fewer than two usable features
   double features_ms = 0.0, voting_ms = 0.0, peaks_ms = 0.0, positions_ms = 0.0,
          possible_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
 };
@@ -50,6 +56,13 @@ struct RecognitionResult {
   SceneFeatures features;
   std::vector<HoughCell> hough;
 };
+
+/// Everything after feature extraction: pair matching, voting, peaks, positions, clustering,
+/// possible objects, optional refinement (params.refine). Poses are returned in the world frame
+/// (X_WO = camera.X_WC · X_CO). Used by recognize() and by tests on synthetic features.
+/// Throws InputError for out-of-range parameters.
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
+                                     const Camera& camera, const RecognitionParams& params);
 
 /// Runs the whole pipeline. Models with fewer than two usable features are skipped (a warning
 /// via the logger); an all-NaN image gives an empty result. Throws InputError when the image

@@ -1,0 +1,299 @@
+// The recognition pipeline after feature extraction: votes -> peaks -> positions -> detected and
+// possible objects, with duplicate suppression and optional refinement.
+#include "binpick/recognition/recognize.hpp"
+
+#include "binpick/core/error.hpp"
+#include "binpick/recognition/hough.hpp"
+#include "binpick/recognition/pairs.hpp"
+#include "binpick/recognition/positions.hpp"
+#include "binpick/recognition/possible.hpp"
+#include "binpick/recognition/refine.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <set>
+#include <string>
+
+namespace binpick::recognition {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+void validate(const RecognitionParams& p) {
+  auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
+  require_input(in(p.pair_angle_tol, 1e-4, 0.8), "recognition.pair_angle_tol: expected (0, 0.8] rad, got " + std::to_string(p.pair_angle_tol));
+  require_input(in(p.size_tolerance, 1.0, 100.0), "recognition.size_tolerance: expected >= 1, got " + std::to_string(p.size_tolerance));
+  require_input(in(p.max_pair_distance, 0.0, 1e3), "recognition.max_pair_distance: expected >= 0 m, got " + std::to_string(p.max_pair_distance));
+  require_input(p.high_threshold >= 1, "recognition.high_threshold: expected >= 1, got " + std::to_string(p.high_threshold));
+  require_input(p.low_threshold >= 1 && p.low_threshold <= p.high_threshold,
+                "recognition.low_threshold: expected 1..high_threshold, got " + std::to_string(p.low_threshold));
+  require_input(in(p.cluster_radius, 1e-5, 10.0), "recognition.cluster_radius: expected > 0 m, got " + std::to_string(p.cluster_radius));
+  require_input(in(p.possible_interval, 1e-5, 10.0), "recognition.possible_interval: expected > 0 m, got " + std::to_string(p.possible_interval));
+  require_input(in(p.conflict_tolerance, 1e-5, 10.0), "recognition.conflict_tolerance: expected > 0 m, got " + std::to_string(p.conflict_tolerance));
+}
+
+struct Explanation {
+  int planes = 0;
+  double fit = 0.0;
+};
+
+struct Hypothesis {
+  int model = 0;
+  Pose X_CO = Pose::Identity();
+  int peak_votes = 0;
+  int support = 0;
+  Explanation explained;
+  std::vector<SceneRef> features;  // distinct scene features of the supporting votes
+  std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
+};
+
+std::vector<SceneRef> features_of(const std::vector<int>& vote_ids, const std::vector<Vote>& votes) {
+  std::vector<SceneRef> out;
+  for (int v : vote_ids)
+    for (const auto& s : votes[v].scene)
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+  return out;
+}
+
+double overlap_fraction(const std::vector<SceneRef>& a, const std::vector<SceneRef>& b) {
+  if (a.empty()) return 1.0;
+  int n = 0;
+  for (const auto& x : a)
+    if (std::find(b.begin(), b.end(), x) != b.end()) ++n;
+  return static_cast<double>(n) / a.size();
+}
+
+// How well a pose explains the scene: the scene planes that lie on a model face under it
+// (normal, offset and centre inside the face rectangle), and the fraction of the model area
+// predicted to face the camera that those planes cover. Used to order competing hypotheses made
+// of the same patches (e.g. a half-turn that maps the seen faces onto faces of equal offsets).
+
+Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO, const RecognitionParams& p,
+                    double slack) {
+  Explanation e;
+  const Eigen::Matrix3d R = X_CO.linear();
+  double predicted = 0.0, seen = 0.0;
+  std::vector<double> seen_per_face(model.planes.size(), 0.0);
+  for (std::size_t f = 0; f < model.planes.size(); ++f) {
+    const auto& mp = model.planes[f];
+    if (mp.ignore) continue;
+    if ((R * mp.normal_O).dot(X_CO * mp.centroid_O) < 0.0) predicted += mp.area;
+  }
+  const double cos_tol = std::cos(p.pair_angle_tol);
+  for (const auto& sp : scene.planes) {
+    const Eigen::Vector3d c_O = X_CO.inverse() * sp.rect_center_C;
+    for (std::size_t f = 0; f < model.planes.size(); ++f) {
+      const auto& mp = model.planes[f];
+      if (mp.ignore || (R * mp.normal_O).dot(sp.normal_C.normalized()) < cos_tol) continue;
+      if (std::abs(mp.normal_O.dot(c_O) - mp.offset) > p.conflict_tolerance) continue;
+      const Eigen::Vector3d q = c_O - mp.rect_center_O;
+      if (std::abs(q.dot(mp.rect_axis_u_O)) > mp.rect_half_u + slack || std::abs(q.dot(mp.rect_axis_v_O)) > mp.rect_half_v + slack)
+        continue;
+      ++e.planes;
+      seen_per_face[f] = std::min(mp.area, seen_per_face[f] + sp.area);
+      break;
+    }
+  }
+  for (double a : seen_per_face) seen += a;
+  e.fit = predicted > 0.0 ? std::min(1.0, seen / predicted) : 0.0;
+  return e;
+}
+
+double model_diameter(const ObjectModel& m) {
+  return m.diameter > 0.0 ? m.diameter : 2.0 * m.boundary_box.half_extents.norm();
+}
+
+}  // namespace
+
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
+                                     const Camera& camera, const RecognitionParams& params) {
+  validate(params);
+  const auto t_total = Clock::now();
+  RecognitionResult result;
+  result.features = features;
+  RecognitionStats& st = result.stats;
+  st.planes = static_cast<int>(features.planes.size());
+  st.cylinders = params.cylinders ? static_cast<int>(features.cylinders.size()) : 0;
+  const long long n = st.planes + st.cylinders;
+  st.scene_pairs = n * (n - 1) / 2;
+  const double slack = std::max(0.003, 0.5 * params.cluster_radius);
+
+  std::vector<Hypothesis> detected, possible;
+  std::vector<std::vector<Vote>> all_votes(models.size());
+  for (std::size_t mi = 0; mi < models.size(); ++mi) {
+    const ObjectModel& model = models[mi];
+    if (usable_feature_count(model) < 2) {
+      spdlog::warn("recognition: model '{}' has {} usable features (need 2); skipped", model.name, usable_feature_count(model));
+      ++st.models_skipped;
+      continue;
+    }
+    auto t0 = Clock::now();
+    PairMatchCounts counts;
+    std::vector<Vote>& votes = all_votes[mi];
+    votes = match_pairs(model, static_cast<int>(mi), features, params, counts);
+    HoughSpace hough(params.hough_bin);
+    for (std::size_t v = 0; v < votes.size(); ++v) hough.add(votes[v].R_CO_folded, static_cast<int>(v));
+    st.comparisons += counts.comparisons;
+    st.far_pairs += counts.far_pairs;
+    st.votes += counts.votes;
+    st.hough_bytes += hough.bytes();
+    st.hough_dense_bytes += hough.dense_bytes();
+    st.voting_ms += ms_since(t0);
+
+    t0 = Clock::now();
+    const std::vector<Peak> peaks = find_peaks(hough, votes, model, static_cast<int>(mi), params);
+    st.peaks_ms += ms_since(t0);
+    std::set<std::int64_t> high_cells;
+    for (const auto& p : peaks) {
+      ++st.peaks;
+      if (p.high) ++st.high_peaks;
+      else ++st.low_peaks;
+      if (p.high)
+        for (int v : p.votes) high_cells.insert(hough.key(hough.cell_of(votes[v].R_CO_folded)));
+    }
+    for (const auto& [k, ids] : hough.cells())
+      result.hough.push_back({static_cast<int>(mi), hough.cell_center(hough.cell(k)), static_cast<int>(ids.size()),
+                              high_cells.count(k) > 0});
+
+    for (const auto& peak : peaks) {
+      t0 = Clock::now();
+      const double radius = peak.high ? params.cluster_radius : params.conflict_tolerance;
+      const auto clusters = cluster_positions(peak, votes, model, features, radius, slack);
+      if (!clusters.empty()) st.invalid_vote_lines += clusters.front().invalid_votes;
+      auto make = [&](const PositionCluster& c) {
+        Hypothesis h;
+        h.model = static_cast<int>(mi);
+        h.X_CO.linear() = c.R_CO;
+        h.X_CO.translation() = c.t_CO;
+        h.peak_votes = peak.height();
+        h.support = static_cast<int>(c.votes.size());
+        h.features = features_of(c.votes, votes);
+        return h;
+      };
+      if (peak.high) {
+        for (const auto& c : clusters) {
+          Hypothesis h = make(c);
+          // One vote alone leaves the position on a line: not a detection, but a possible object.
+          if (h.support >= 2) detected.push_back(std::move(h));
+          else {
+            h.positions = representative_positions(c, params.possible_interval);
+            possible.push_back(std::move(h));
+          }
+        }
+        st.positions_ms += ms_since(t0);
+      } else {
+        const int valid = peak.height() - (clusters.empty() ? 0 : clusters.front().invalid_votes);
+        if (low_peak_consistent(clusters, valid)) {
+          Hypothesis h = make(clusters.front());
+          h.positions = representative_positions(clusters.front(), params.possible_interval);
+          possible.push_back(std::move(h));
+        }
+        st.possible_ms += ms_since(t0);
+      }
+    }
+  }
+
+  // Duplicate suppression: strongest first; a detection mostly made of features that a stronger
+  // one already explains, or at the same pose, is the same object seen through other votes.
+  auto t0 = Clock::now();
+  for (auto& h : detected) h.explained = explain(models[h.model], features, h.X_CO, params, slack);
+  std::stable_sort(detected.begin(), detected.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    if (a.explained.planes != b.explained.planes) return a.explained.planes > b.explained.planes;
+    if (std::abs(a.explained.fit - b.explained.fit) > 1e-6) return a.explained.fit > b.explained.fit;
+    if (a.support != b.support) return a.support > b.support;
+    return a.peak_votes > b.peak_votes;
+  });
+  std::vector<Hypothesis> accepted;
+  std::vector<SceneRef> explained;
+  for (auto& h : detected) {
+    const ObjectModel& model = models[h.model];
+    bool duplicate = false;
+    for (const auto& a : accepted) {
+      if (overlap_fraction(h.features, a.features) >= 0.5) duplicate = true;
+      if (a.model == h.model && (a.X_CO.translation() - h.X_CO.translation()).norm() < 0.1 * model_diameter(model) &&
+          symmetric_rotation_angle(a.X_CO.linear(), h.X_CO.linear(), model.symmetries) < 2.0 * params.hough_bin)
+        duplicate = true;
+    }
+    if (duplicate) {
+      ++st.suppressed;
+      continue;
+    }
+    accepted.push_back(h);
+    for (const auto& f : h.features)
+      if (std::find(explained.begin(), explained.end(), f) == explained.end()) explained.push_back(f);
+  }
+  st.positions_ms += ms_since(t0);
+
+  t0 = Clock::now();
+  if (params.refine)
+    for (auto& h : accepted) {
+      // Kept only when more patches agree with the refined pose than with the voted one: with the
+      // same patches the clusters' least squares is already the better estimate (measured).
+      const Pose X = refine_pose(models[h.model], features, h.X_CO, params);
+      const Explanation e = explain(models[h.model], features, X, params, slack);
+      if (e.planes > h.explained.planes) {
+        h.X_CO = X;
+        h.explained = e;
+      }
+    }
+  st.refine_ms = ms_since(t0);
+
+  t0 = Clock::now();
+  std::vector<Hypothesis> kept_possible;
+  for (auto& h : possible) {
+    if (overlap_fraction(h.features, explained) >= 1.0) continue;  // its patches belong to detections
+    const ObjectModel& model = models[h.model];
+    bool duplicate = false;
+    for (const auto& a : accepted) {
+      if (a.model != h.model ||
+          symmetric_rotation_angle(a.X_CO.linear(), h.X_CO.linear(), model.symmetries) >= 2.0 * params.hough_bin)
+        continue;
+      for (const auto& p : h.positions)
+        if ((p - a.X_CO.translation()).norm() < 0.25 * model_diameter(model)) duplicate = true;
+    }
+    for (const auto& k : kept_possible)
+      if (k.model == h.model && overlap_fraction(h.features, k.features) >= 1.0 &&
+          symmetric_rotation_angle(k.X_CO.linear(), h.X_CO.linear(), model.symmetries) < 2.0 * params.hough_bin)
+        duplicate = true;
+    if (!duplicate) kept_possible.push_back(std::move(h));
+  }
+  st.possible_ms += ms_since(t0);
+
+  for (const auto& h : accepted) {
+    DetectedObject d;
+    d.model = h.model;
+    d.X_WO = camera.X_WC * h.X_CO;
+    d.peak_votes = h.peak_votes;
+    d.support = h.support;
+    // Not calibrated: the covered fraction of the predicted visible surface times a support term.
+    d.score = h.explained.fit * static_cast<double>(h.support) / (h.support + 2.0);
+    result.detected.push_back(d);
+  }
+  for (const auto& h : kept_possible) {
+    PossibleObject p;
+    p.model = h.model;
+    p.peak_votes = h.peak_votes;
+    for (const auto& t : h.positions) {
+      Pose X_CO = h.X_CO;
+      X_CO.translation() = t;
+      p.X_WO_representatives.push_back(camera.X_WC * X_CO);
+    }
+    result.possible.push_back(std::move(p));
+  }
+  st.detected = static_cast<int>(result.detected.size());
+  st.possible = static_cast<int>(result.possible.size());
+  st.votes_pct_of_pairs = st.scene_pairs > 0 ? 100.0 * st.votes / st.scene_pairs : 0.0;
+  st.votes_pct_of_comparisons = st.comparisons > 0 ? 100.0 * st.votes / st.comparisons : 0.0;
+  st.features_ms = features.normals_ms + features.regions_ms;
+  st.total_ms = ms_since(t_total);
+  return result;
+}
+
+}  // namespace binpick::recognition
