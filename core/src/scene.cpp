@@ -52,7 +52,7 @@ SensorParams sensor_preset(SensorPreset preset) {
       // 75 mm baseline, disparity steps of 1/8 px, more lateral jitter and edge loss.
       p.emitter_offset_C = Eigen::Vector3d(0.075, 0.0, 0.0);
       p.nguyen_model = true;
-      p.sigma_lateral_px = 0.5;
+      p.sigma_lateral_px = 0.8;
       p.quantization_step = 0.001;
       p.edge_jump = 0.006;
       p.specular = false;

@@ -10,7 +10,7 @@
 namespace binpick {
 
 struct GripperModel {
-  Eigen::Vector3d palm_half_extents{0.04, 0.06, 0.02};     ///< palm box, above the fingers
+  Eigen::Vector3d palm_half_extents{0.025, 0.055, 0.015};  ///< palm box, above the fingers (fits between castings)
   Eigen::Vector3d finger_half_extents{0.01, 0.006, 0.035};  ///< each finger box
   double max_opening = 0.16;  ///< m, inner distance between the fingers fully open
   double capture_along_jaw = 0.01;   ///< tolerance of the target centre along y_G (m)

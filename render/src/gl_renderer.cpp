@@ -1,0 +1,297 @@
+// OSMesa (llvmpipe) passes. Depth is not read from the z-buffer: the fragment shader writes the
+// camera-frame z of the fragment (perspective-correct, float), which is exact to ~1e-7 relative,
+// so no near/far linearization error enters. The z-buffer only decides visibility.
+#define GL_GLEXT_PROTOTYPES 1
+#include "gl_renderer.hpp"
+
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <spdlog/spdlog.h>
+
+#include <stdexcept>
+#include <string>
+
+namespace binpick::render_detail {
+namespace {
+
+const char* const kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position_O;
+layout(location = 1) in vec3 normal_O;
+uniform mat4 clip_from_object;
+uniform mat4 camera_from_object;
+out vec3 p_C;
+flat out vec3 n_C;
+void main() {
+  p_C = (camera_from_object * vec4(position_O, 1.0)).xyz;
+  n_C = mat3(camera_from_object) * normal_O;
+  gl_Position = clip_from_object * vec4(position_O, 1.0);
+}
+)";
+
+// A fragment seen from behind (dot(n, p) >= 0) means the camera is inside a solid: flagged with z < 0.
+const char* const kFragmentShader = R"(#version 330 core
+in vec3 p_C;
+flat in vec3 n_C;
+uniform float label;
+layout(location = 0) out vec4 normal_z;
+layout(location = 1) out vec4 label_out;
+void main() {
+  bool front = dot(n_C, p_C) < 0.0;
+  normal_z = vec4(n_C, front ? p_C.z : -1.0);
+  label_out = vec4(label, 0.0, 0.0, 1.0);
+}
+)";
+
+GLuint compile(GLenum type, const char* source) {
+  const GLuint shader = glCreateShader(type);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[2048] = {0};
+    glGetShaderInfoLog(shader, sizeof(log) - 1, nullptr, log);
+    throw std::runtime_error(std::string("render: shader compilation failed: ") + log);
+  }
+  return shader;
+}
+
+// OpenCV intrinsics -> clip space. Window x = u + 0.5 (GL pixel centres at half integers) and
+// window y = v + 0.5, so GL row v is image row v (no flip; the handedness flip is harmless
+// because front/back is decided from the normal, not the winding).
+Eigen::Matrix4d projection(const CameraIntrinsics& K) {
+  const double w = K.width, h = K.height, n = kNear, f = kFar;
+  Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
+  P(0, 0) = 2.0 * K.fx / w;
+  P(0, 2) = 2.0 * (K.cx + 0.5) / w - 1.0;
+  P(1, 1) = 2.0 * K.fy / h;
+  P(1, 2) = 2.0 * (K.cy + 0.5) / h - 1.0;
+  P(2, 2) = (f + n) / (f - n);
+  P(2, 3) = -2.0 * f * n / (f - n);
+  P(3, 2) = 1.0;
+  return P;
+}
+
+struct GpuMesh {
+  GLuint vao = 0;
+  GLuint vbo = 0;
+  GLsizei vertex_count = 0;
+};
+
+}  // namespace
+
+struct GlRenderer::State {
+  OSMesaContext context = nullptr;
+  std::vector<unsigned char> default_buffer;
+  int default_width = 1;
+  int default_height = 1;
+  GLuint program = 0;
+  GLint u_clip = -1, u_camera = -1, u_label = -1;
+  GLuint fbo = 0, color_normal_z = 0, color_label = 0, depth = 0;
+  int fbo_width = 0, fbo_height = 0;
+  int max_size = 0;
+  std::vector<GpuMesh> meshes;
+
+  // Here rather than in ~GlRenderer so a constructor that throws after creating it still frees it.
+  ~State() {
+    if (context != nullptr) OSMesaDestroyContext(context);
+  }
+
+  void make_current() {
+    if (OSMesaGetCurrentContext() == context) return;
+    if (!OSMesaMakeCurrent(context, default_buffer.data(), GL_UNSIGNED_BYTE, default_width, default_height))
+      throw std::runtime_error("render: OSMesaMakeCurrent failed");
+  }
+
+  void ensure_fbo(int width, int height) {
+    if (width <= fbo_width && height <= fbo_height) return;
+    const int w = std::max(width, fbo_width), h = std::max(height, fbo_height);
+    if (fbo == 0) glGenFramebuffers(1, &fbo);
+    if (color_normal_z == 0) glGenRenderbuffers(1, &color_normal_z);
+    if (color_label == 0) glGenRenderbuffers(1, &color_label);
+    if (depth == 0) glGenRenderbuffers(1, &depth);
+    glBindRenderbuffer(GL_RENDERBUFFER, color_normal_z);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, color_label);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, w, h);
+    glBindRenderbuffer(GL_RENDERBUFFER, depth);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_normal_z);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, color_label);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+    glDrawBuffers(2, buffers);
+    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE)
+      throw std::runtime_error("render: framebuffer of " + std::to_string(w) + "x" + std::to_string(h) +
+                               " is incomplete (status " + std::to_string(status) + ")");
+    fbo_width = w;
+    fbo_height = h;
+  }
+};
+
+GlRenderer::GlRenderer(int width, int height) : s_(std::make_unique<State>()) {
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
+                         OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  s_->context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (s_->context == nullptr)
+    throw std::runtime_error("render: OSMesaCreateContextAttribs failed (OpenGL 3.3 core via OSMesa/llvmpipe required)");
+  // The default framebuffer is never drawn into (everything goes to the FBO), so keep it tiny.
+  (void)width;
+  (void)height;
+  s_->default_buffer.assign(4 * s_->default_width * s_->default_height, 0);
+  s_->make_current();
+
+  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
+  s_->program = glCreateProgram();
+  glAttachShader(s_->program, vs);
+  glAttachShader(s_->program, fs);
+  glLinkProgram(s_->program);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(s_->program, GL_LINK_STATUS, &ok);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  if (ok != GL_TRUE) {
+    char log[2048] = {0};
+    glGetProgramInfoLog(s_->program, sizeof(log) - 1, nullptr, log);
+    throw std::runtime_error(std::string("render: shader link failed: ") + log);
+  }
+  s_->u_clip = glGetUniformLocation(s_->program, "clip_from_object");
+  s_->u_camera = glGetUniformLocation(s_->program, "camera_from_object");
+  s_->u_label = glGetUniformLocation(s_->program, "label");
+
+  GLint max_rb = 0, max_vp[2] = {0, 0};
+  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
+  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, max_vp);
+  s_->max_size = std::min({max_rb, max_vp[0], max_vp[1]});
+
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);  // back faces must be seen to detect a camera inside a solid
+  glDisable(GL_BLEND);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " during setup");
+  spdlog::debug("render: OSMesa {} / {}", reinterpret_cast<const char*>(glGetString(GL_VERSION)),
+                reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+}
+
+GlRenderer::~GlRenderer() {
+  if (s_ == nullptr || s_->context == nullptr) return;
+  try {
+    s_->make_current();
+    for (auto& m : s_->meshes) {
+      glDeleteBuffers(1, &m.vbo);
+      glDeleteVertexArrays(1, &m.vao);
+    }
+    if (s_->fbo != 0) glDeleteFramebuffers(1, &s_->fbo);
+    const GLuint rbs[3] = {s_->color_normal_z, s_->color_label, s_->depth};
+    glDeleteRenderbuffers(3, rbs);
+    glDeleteProgram(s_->program);
+  } catch (const std::exception& e) {
+    spdlog::warn("render: cleanup failed: {}", e.what());
+  }
+}
+
+int GlRenderer::max_size() const { return s_->max_size; }
+int GlRenderer::mesh_count() const { return static_cast<int>(s_->meshes.size()); }
+
+int GlRenderer::upload(const TriangleMesh& mesh) {
+  s_->make_current();
+  // Flat shading: each triangle gets its own three vertices carrying the face normal.
+  std::vector<float> data;
+  data.reserve(mesh.triangles.size() * 18);
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Eigen::Vector3d n = mesh.face_normal(t);
+    if (n.squaredNorm() == 0.0) continue;  // degenerate: covers no pixel anyway
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d& p = mesh.vertices[static_cast<std::size_t>(mesh.triangles[t][k])];
+      for (int i = 0; i < 3; ++i) data.push_back(static_cast<float>(p[i]));
+      for (int i = 0; i < 3; ++i) data.push_back(static_cast<float>(n[i]));
+    }
+  }
+  GpuMesh g;
+  g.vertex_count = static_cast<GLsizei>(data.size() / 6);
+  glGenVertexArrays(1, &g.vao);
+  glBindVertexArray(g.vao);
+  glGenBuffers(1, &g.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glEnableVertexAttribArray(1);
+  glBindVertexArray(0);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while uploading a mesh");
+  s_->meshes.push_back(g);
+  return static_cast<int>(s_->meshes.size()) - 1;
+}
+
+void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
+                      bool read_normal_z, bool read_label, RawPass& out) {
+  draw(K, X_WC, items, read_normal_z, read_label, PixelRect{0, 0, K.width, K.height}, out);
+}
+
+void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
+                      bool read_normal_z, bool read_label, const PixelRect& r, RawPass& out) {
+  s_->make_current();
+  s_->ensure_fbo(K.width, K.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
+  glViewport(0, 0, K.width, K.height);
+  glEnable(GL_SCISSOR_TEST);  // clears and fragments stay inside the region
+  glScissor(r.x, r.y, r.width, r.height);
+  // Depth-only passes (emitter, visibility) skip writing the label attachment.
+  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, read_label ? GL_COLOR_ATTACHMENT1 : GL_NONE};
+  glDrawBuffers(2, buffers);
+  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  glClearBufferfv(GL_COLOR, 0, zero);
+  glClearBufferfv(GL_COLOR, 1, zero);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glUseProgram(s_->program);
+
+  const Eigen::Matrix4d P = projection(K);
+  const Pose X_CW = X_WC.inverse();
+  for (const DrawItem& item : items) {
+    const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
+    // Compose in double, convert once: float only sees object-sized coordinates.
+    const Eigen::Matrix4d X_CO = (X_CW * item.X_WO).matrix();
+    const Eigen::Matrix4f clip = (P * X_CO).cast<float>();
+    const Eigen::Matrix4f camera = X_CO.cast<float>();
+    glUniformMatrix4fv(s_->u_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
+    glUniformMatrix4fv(s_->u_camera, 1, GL_FALSE, camera.data());
+    glUniform1f(s_->u_label, item.label);
+    glBindVertexArray(g.vao);
+    glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
+  }
+  glBindVertexArray(0);
+
+  out.width = r.width;
+  out.height = r.height;
+  const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (read_normal_z) {
+    out.normal_z.resize(4 * n);
+    glReadBuffer(GL_COLOR_ATTACHMENT0);
+    glReadPixels(r.x, r.y, r.width, r.height, GL_RGBA, GL_FLOAT, out.normal_z.data());
+  } else {
+    out.normal_z.clear();
+  }
+  if (read_label) {
+    out.label.resize(n);
+    glReadBuffer(GL_COLOR_ATTACHMENT1);
+    glReadPixels(r.x, r.y, r.width, r.height, GL_RED, GL_FLOAT, out.label.data());
+  } else {
+    out.label.clear();
+  }
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while rendering");
+}
+
+}  // namespace binpick::render_detail

@@ -1,0 +1,330 @@
+// The sensor model. Every random draw happens in a fixed pixel order and only for effects that
+// are on, so one Rng state gives one image. Angles are compared through cosines where possible:
+// acos per pixel would cost more than the whole rest of the loop.
+#include "sensor_model.hpp"
+
+#include "binpick/core/error.hpp"
+#include "gl_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace binpick {
+
+namespace {
+
+void require_range(double value, double lo, double hi, const char* key) {
+  require_input(std::isfinite(value) && value >= lo && value <= hi,
+                std::string("sensor.") + key + ": expected a value in [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "], got " + std::to_string(value));
+}
+
+}  // namespace
+
+void validate_sensor_params(const SensorParams& p) {
+  require_input(p.emitter_offset_C.allFinite(), "sensor.emitter_offset_C: expected finite coordinates");
+  const double b = p.emitter_offset_C.norm();
+  require_input(b <= 10.0, "sensor.emitter_offset_C: baseline above 10 m, got " + std::to_string(b));
+  if (p.shadow) {
+    require_range(p.shadow_tolerance, 0.0, 1.0, "shadow_tolerance");
+  }
+  if (p.grazing_dropout) {
+    require_range(p.grazing_start, 0.0, M_PI / 2, "grazing_start");
+    require_range(p.grazing_end, 0.0, M_PI / 2, "grazing_end");
+    require_input(p.grazing_end > p.grazing_start,
+                  "sensor.grazing_end: expected grazing_end > grazing_start, got " + std::to_string(p.grazing_end) +
+                      " <= " + std::to_string(p.grazing_start));
+  }
+  if (p.axial_noise) {
+    require_range(p.sigma_disparity, 0.0, 100.0, "sigma_disparity");
+    require_input(p.nguyen_model || b > 0.0,
+                  "sensor.emitter_offset_C: triangulation noise needs a non-zero baseline (or nguyen_model)");
+  }
+  if (p.lateral_noise) require_range(p.sigma_lateral_px, 0.0, 10.0, "sigma_lateral_px");
+  if (p.quantization) {
+    require_input(std::isfinite(p.quantization_step) && p.quantization_step > 0.0 && p.quantization_step <= 1.0,
+                  "sensor.quantization_step: expected a value in (0, 1] m, got " + std::to_string(p.quantization_step));
+  }
+  if (p.edge_holes) {
+    require_input(std::isfinite(p.edge_jump) && p.edge_jump > 0.0,
+                  "sensor.edge_jump: expected a positive value (m), got " + std::to_string(p.edge_jump));
+  }
+  if (p.specular) require_range(p.specular_cone, 0.0, M_PI / 2, "specular_cone");
+  require_range(p.outlier_rate, 0.0, 1.0, "outlier_rate");
+  require_range(p.outlier_bias, 0.0, 1.0, "outlier_bias");
+}
+
+namespace render_detail {
+namespace {
+
+/// Ziggurat tables (Marsaglia & Tsang 2000, 128 layers), computed once.
+struct ZigguratTables {
+  std::uint32_t k[128];
+  double w[128];
+  double f[128];
+  ZigguratTables() {
+    constexpr double m1 = 2147483648.0;  // 2^31
+    double dn = 3.442619855899, tn = dn;
+    constexpr double vn = 9.91256303526217e-3;
+    const double q = vn / std::exp(-0.5 * dn * dn);
+    k[0] = static_cast<std::uint32_t>((dn / q) * m1);
+    k[1] = 0;
+    w[0] = q / m1;
+    w[127] = dn / m1;
+    f[0] = 1.0;
+    f[127] = std::exp(-0.5 * dn * dn);
+    for (int i = 126; i >= 1; --i) {
+      dn = std::sqrt(-2.0 * std::log(vn / dn + std::exp(-0.5 * dn * dn)));
+      k[i + 1] = static_cast<std::uint32_t>((dn / tn) * m1);
+      tn = dn;
+      f[i] = std::exp(-0.5 * dn * dn);
+      w[i] = dn / m1;
+    }
+  }
+};
+
+/// Standard normals by the ziggurat method on the raw 64-bit draws: ~98.8 % of values cost one draw
+/// and a multiply, against a log, a sqrt and a division per value for Box-Muller or polar; with three
+/// normals per pixel this is most of the sensor loop. The layer index and the value come from
+/// different bits of the draw (avoids the correlation of the original 32-bit version). Portable
+/// like standard_normal(): only integer draws, uniform01 and libm.
+class Normals {
+ public:
+  explicit Normals(Rng& rng) : rng_(rng) {}
+  double next() {
+    for (;;) {
+      const std::uint64_t bits = rng_();
+      const int iz = static_cast<int>(bits & 127u);
+      const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(bits >> 32));
+      const std::uint32_t mag = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
+      const double x = hz * t_.w[iz];
+      if (mag < t_.k[iz]) return x;
+      if (iz == 0) {  // the tail beyond r
+        constexpr double r = 3.442619855899;
+        double a = 0, b = 0;
+        do {
+          a = -std::log(1.0 - uniform01(rng_)) / r;
+          b = -std::log(1.0 - uniform01(rng_));
+        } while (b + b < a * a);
+        return hz > 0 ? r + a : -r - a;
+      }
+      if (t_.f[iz] + uniform01(rng_) * (t_.f[iz - 1] - t_.f[iz]) < std::exp(-0.5 * x * x)) return x;
+    }
+  }
+
+ private:
+  static inline const ZigguratTables t_{};
+  Rng& rng_;
+};
+
+/// Number of pixels to skip before the next outlier (geometric distribution).
+std::size_t outlier_skip(Rng& rng, double rate) {
+  if (rate >= 1.0) return 0;
+  const double u = uniform01(rng);  // in [0, 1)
+  const double k = std::floor(std::log1p(-u) / std::log1p(-rate));
+  return k > 1e15 ? static_cast<std::size_t>(1e15) : static_cast<std::size_t>(k);
+}
+
+// Inline floor/round: std::lround and std::round are out-of-line libm calls, measurable at 300k pixels.
+inline long floor_to_long(double x) {
+  const long r = static_cast<long>(x);
+  return (x < static_cast<double>(r)) ? r - 1 : r;
+}
+inline long round_to_long(double x) { return floor_to_long(x + 0.5); }
+
+bool is_edge(const DepthImage& d, int u, int v, double jump) {
+  const float z = d.at(u, v);
+  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
+  for (int k = 0; k < 4; ++k) {
+    const int a = u + du[k], b = v + dv[k];
+    if (a < 0 || b < 0 || a >= d.width || b >= d.height) continue;
+    const float zn = d.at(a, b);
+    if (std::isfinite(zn) && std::abs(zn - z) > jump) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+double grazing_drop_probability(double theta, double start, double end) {
+  if (theta <= start) return 0.0;
+  if (theta >= end) return 1.0;
+  return (theta - start) / (end - start);
+}
+
+double axial_sigma(const SensorParams& params, double z, double theta, double f_px) {
+  if (params.nguyen_model) {
+    // Nguyen, Izadi, Lovell 2012 (Kinect v1), z in m, theta in rad.
+    const double t = std::min(theta, 1.55);
+    const double a = t / (M_PI / 2 - t);
+    return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4) + 0.0001 / std::sqrt(z) * a * a;
+  }
+  return z * z * params.sigma_disparity / (f_px * params.emitter_offset_C.norm());
+}
+
+std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, const CameraIntrinsics& K,
+                                                            const Eigen::Vector3d& e_C, int max_size) {
+  // The projector's field of view is limited to +-76° (tan = 4): a point nearly beside the emitter
+  // would otherwise force a huge, coarse emitter image for everything else.
+  constexpr double kMaxTan = 4.0;
+  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+  const DepthImage& d = ideal.depth;
+  for (int v = 0; v < d.height; ++v) {
+    for (int u = 0; u < d.width; ++u) {
+      const float z = d.at(u, v);
+      if (!std::isfinite(z)) continue;
+      const Eigen::Vector3d p_E = K.back_project(u, v, z) - e_C;
+      if (p_E.z() <= kNear) continue;
+      const double x = p_E.x() / p_E.z(), y = p_E.y() / p_E.z();
+      if (std::abs(x) > kMaxTan || std::abs(y) > kMaxTan) continue;  // outside the emitter's field
+      xmin = std::min(xmin, x);
+      xmax = std::max(xmax, x);
+      ymin = std::min(ymin, y);
+      ymax = std::max(ymax, y);
+    }
+  }
+  if (!(xmin <= xmax)) return std::nullopt;
+  // Lateral jitter can move a sample a few pixels: keep a margin.
+  constexpr double kMarginPx = 8.0;
+  const int limit = std::min(max_size, 2048);  // <= 100 MB of emitter buffers
+  double scale = 1.0;
+  const double need_w = (xmax - xmin) * K.fx + 2 * kMarginPx + 1, need_h = (ymax - ymin) * K.fy + 2 * kMarginPx + 1;
+  scale = std::min({1.0, (limit - 1) / need_w, (limit - 1) / need_h});
+  CameraIntrinsics E;
+  E.fx = K.fx * scale;
+  E.fy = K.fy * scale;
+  E.width = std::clamp(static_cast<int>(std::ceil((xmax - xmin) * E.fx + 2 * kMarginPx + 1)), 1, limit);
+  E.height = std::clamp(static_cast<int>(std::ceil((ymax - ymin) * E.fy + 2 * kMarginPx + 1)), 1, limit);
+  E.cx = -xmin * E.fx + kMarginPx;
+  E.cy = -ymin * E.fy + kMarginPx;
+  return E;
+}
+
+DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
+                              const EmitterView* emitter, Rng& rng) {
+  const DepthImage& d = ideal.depth;
+  const int W = d.width, H = d.height;
+  DepthImage out(W, H);
+  // One stream per row, seeded from a single draw of the caller's generator: the image depends only
+  // on that draw, and rows can be processed in any order (or in parallel) with identical results.
+  const std::uint64_t base_seed = rng();
+  const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
+  const double axial_k = params.axial_noise && !params.nguyen_model
+                             ? params.sigma_disparity / (K.fx * params.emitter_offset_C.norm())
+                             : 0.0;
+  const double inv_step = params.quantization ? 1.0 / params.quantization_step : 0.0;
+  const Eigen::Vector3d e_C = params.emitter_offset_C;
+  const bool need_emitter_angle = params.grazing_dropout || params.specular || params.shadow;
+  const double cos_start = params.grazing_dropout ? std::cos(params.grazing_start) : -1.0;
+  const double cos_cone = params.specular ? std::cos(params.specular_cone) : 2.0;
+  const bool outliers = params.outlier_rate > 0.0;  // independent of `specular` (kinect-like uses it alone)
+  // Any depth jump beyond this is a different surface: never interpolate across it.
+  const double interp_jump = params.edge_holes ? params.edge_jump : 0.01;
+
+  for (int v = 0; v < H; ++v) {
+    Rng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
+    Normals normals(row_rng);
+    std::size_t skip = outliers ? outlier_skip(row_rng, params.outlier_rate) : 0;
+    for (int u = 0; u < W; ++u) {
+      double su = u, sv = v;
+      if (params.lateral_noise && params.sigma_lateral_px > 0.0) {
+        su += params.sigma_lateral_px * normals.next();
+        sv += params.sigma_lateral_px * normals.next();
+      }
+      const int iu = static_cast<int>(round_to_long(su)), iv = static_cast<int>(round_to_long(sv));
+      if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
+      const float z_nearest = d.at(iu, iv);
+      if (!std::isfinite(z_nearest)) continue;
+      double z = z_nearest;
+      if (su != u || sv != v) {
+        // 1/z is affine in (u, v) on a plane, so interpolating it is exact on flat faces.
+        const int u0 = static_cast<int>(floor_to_long(su)), v0 = static_cast<int>(floor_to_long(sv));
+        if (u0 >= 0 && v0 >= 0 && u0 + 1 < W && v0 + 1 < H) {
+          const float z00 = d.at(u0, v0), z10 = d.at(u0 + 1, v0), z01 = d.at(u0, v0 + 1), z11 = d.at(u0 + 1, v0 + 1);
+          const float lo = std::min({z00, z10, z01, z11}), hi = std::max({z00, z10, z01, z11});
+          if (std::isfinite(lo) && std::isfinite(hi) && hi - lo < interp_jump) {
+            const double a = su - u0, b = sv - v0;
+            const double inv = (1 - a) * (1 - b) / z00 + a * (1 - b) / z10 + (1 - a) * b / z01 + a * b / z11;
+            z = 1.0 / inv;
+          }
+        }
+      }
+      if (params.edge_holes && is_edge(d, iu, iv, params.edge_jump)) continue;
+
+      const Eigen::Vector3d n = ideal.normals_C[static_cast<std::size_t>(iv) * W + iu].cast<double>();
+      const Eigen::Vector3d p((su - K.cx) * inv_fx * z, (sv - K.cy) * inv_fy * z, z);
+      const Eigen::Vector3d to_camera = -p.normalized();
+      const double cos_c = n.dot(to_camera);
+      Eigen::Vector3d to_emitter = Eigen::Vector3d::Zero();
+      double cos_e = 1.0;
+      if (need_emitter_angle) {
+        to_emitter = (e_C - p).normalized();
+        cos_e = n.dot(to_emitter);
+      }
+
+      if (params.shadow) {
+        if (cos_e <= 0.0 || emitter == nullptr) continue;  // faces away from the emitter
+        const Eigen::Vector3d p_E = p - e_C;
+        if (p_E.z() <= kNear) continue;
+        const CameraIntrinsics& E = emitter->K;
+        const Eigen::Vector2d q = E.project(p_E);
+        if (!(std::abs(q.x()) < 1e9 && std::abs(q.y()) < 1e9)) continue;  // keeps the integer cast defined
+        const long qu = round_to_long(q.x()), qv = round_to_long(q.y());
+        if (qu < 0 || qv < 0 || qu >= E.width || qv >= E.height) continue;
+        const float ez = emitter->z[static_cast<std::size_t>(qv) * E.width + qu];
+        if (!(ez > 0.0f)) continue;
+        // Compare against this surface's plane through the emitter pixel centre: a slanted face
+        // changes depth within one emitter pixel by more than the tolerance.
+        double z_plane = p_E.z();
+        const Eigen::Vector3d ray((qu - E.cx) / E.fx, (qv - E.cy) / E.fy, 1.0);
+        const double denom = n.dot(ray);
+        if (std::abs(denom) > 1e-9) {
+          const double t = n.dot(p_E) / denom;
+          if (t > 0.0 && std::abs(t - p_E.z()) < 0.05 * p_E.z()) z_plane = t;
+        }
+        if (z_plane > ez + params.shadow_tolerance) continue;
+      }
+
+      if (params.grazing_dropout && (cos_c < cos_start || cos_e < cos_start)) {
+        const double pc = grazing_drop_probability(std::acos(std::clamp(cos_c, -1.0, 1.0)), params.grazing_start,
+                                                   params.grazing_end);
+        const double pe = grazing_drop_probability(std::acos(std::clamp(cos_e, -1.0, 1.0)), params.grazing_start,
+                                                   params.grazing_end);
+        const double keep = (1.0 - pc) * (1.0 - pe);
+        if (keep <= 0.0) continue;
+        if (keep < 1.0 && uniform01(row_rng) >= keep) continue;
+      }
+
+      if (params.specular) {
+        // Mirror of the emitter ray about the normal; near the camera direction the spot saturates.
+        const Eigen::Vector3d incident = -to_emitter;
+        const Eigen::Vector3d mirror = incident - 2.0 * incident.dot(n) * n;
+        if (mirror.dot(to_camera) > cos_cone) continue;
+      }
+
+      if (params.axial_noise) {
+        const double sigma = params.nguyen_model
+                                 ? axial_sigma(params, z, std::acos(std::clamp(cos_c, 0.0, 1.0)), K.fx)
+                                 : axial_k * z * z;
+        z += sigma * normals.next();
+      }
+      if (outliers) {
+        if (skip == 0) {
+          z += params.outlier_bias * (0.5 + uniform01(row_rng));
+          skip = outlier_skip(row_rng, params.outlier_rate);
+        } else {
+          --skip;
+        }
+      }
+      if (params.quantization) z = static_cast<double>(round_to_long(z * inv_step)) * params.quantization_step;
+      if (z > kNear) out.at(u, v) = static_cast<float>(z);
+    }
+  }
+  return out;
+}
+
+}  // namespace render_detail
+}  // namespace binpick

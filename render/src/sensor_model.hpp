@@ -1,0 +1,39 @@
+// Private to render/: the triangulation sensor model as a pure function of the ideal frame, the
+// emitter's depth pass and the parameters (DESIGN.md §4). No GL here, so it is plain CPU code.
+#pragma once
+
+#include "binpick/core/camera.hpp"
+#include "binpick/core/rng.hpp"
+#include "binpick/core/scene.hpp"
+#include "binpick/render/range_finder.hpp"
+
+#include <optional>
+#include <vector>
+
+namespace binpick::render_detail {
+
+/// The emitter's view: a pinhole at e_C with the camera's orientation, and its z-depth per pixel
+/// (emitter frame; <= 0 = nothing or a back face, i.e. not lit).
+struct EmitterView {
+  CameraIntrinsics K;
+  std::vector<float> z;
+};
+
+/// Intrinsics for the emitter pass that cover every valid point of `ideal` (as seen from the
+/// emitter at e_C) at about the camera's angular resolution, shrunk to fit `max_size` (and 2048)
+/// pixels. The emitter's field is +-76° from its axis: points beyond it are not lit.
+/// Empty when no valid point lies in front of the emitter.
+std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, const CameraIntrinsics& K,
+                                                            const Eigen::Vector3d& e_C, int max_size);
+
+/// Applies the effects enabled in `params`. `emitter` is required when params.shadow is set.
+DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
+                              const EmitterView* emitter, Rng& rng);
+
+/// Drop probability of the grazing ramp at incidence angle theta (0 below start, 1 above end, linear between).
+double grazing_drop_probability(double theta, double start, double end);
+
+/// Axial standard deviation (m) at z-depth z and incidence angle theta at the camera.
+double axial_sigma(const SensorParams& params, double z, double theta, double f_px);
+
+}  // namespace binpick::render_detail

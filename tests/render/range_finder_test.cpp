@@ -1,0 +1,286 @@
+// Ideal rendering: exact depth on planes, back-projection onto meshes, labels, visibility, and
+// the defined behaviour for empty scenes, bad intrinsics, bad instances and a camera inside a solid.
+#include "binpick/render/range_finder.hpp"
+
+#include "binpick/core/error.hpp"
+#include "render_test_util.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace binpick {
+namespace {
+
+using test::all_effects_off;
+using test::camera_above;
+using test::default_intrinsics;
+
+// A thin, wide box whose top face is the plane z_O = 0 (the box lies below it).
+TriangleMesh plane_slab() {
+  TriangleMesh m = make_box_mesh({2.0, 2.0, 0.01});
+  Pose X = Pose::Identity();
+  X.translation() = Eigen::Vector3d(0, 0, -0.01);
+  return m.transformed(X);
+}
+
+TEST(RangeFinder, PlaneAtKnownDistanceRendersExactDepth) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const int slab = rf.add_mesh(plane_slab());
+  const double height = 0.85;
+  const Frame f = rf.render({{slab, 1, Pose::Identity()}}, camera_above(height));
+  ASSERT_EQ(f.depth.width, 640);
+  ASSERT_EQ(f.depth.height, 480);
+  double max_err = 0.0;
+  for (std::size_t i = 0; i < f.depth.depth.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(f.depth.depth[i])) << "pixel " << i;
+    max_err = std::max(max_err, std::abs(f.depth.depth[i] - height));
+    ASSERT_EQ(f.label.label[i], 1);
+    // World +z (the plane's outward normal) is camera -z.
+    ASSERT_NEAR(f.normals_C[i].z(), -1.0f, 1e-5f);
+  }
+  EXPECT_LT(max_err, 1e-4);
+  EXPECT_LT(max_err, 1e-5) << "float z should be far better than the 0.1 mm requirement";
+}
+
+TEST(RangeFinder, TiltedPlaneMatchesRayPlaneIntersection) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const int slab = rf.add_mesh(plane_slab());
+  const Pose X_WO = pose_from_xyz_rpy({0.03, -0.02, 0.1}, {0.5, -0.3, 0.2});
+  const Pose X_WC = camera_above(1.0);
+  const Frame f = rf.render({{slab, 3, X_WO}}, X_WC);
+  const Pose X_CO = X_WC.inverse() * X_WO;
+  const Eigen::Vector3d n_C = X_CO.linear().col(2);
+  const Eigen::Vector3d q_C = X_CO.translation();
+  const CameraIntrinsics K = default_intrinsics();
+  double max_err = 0.0;
+  int valid = 0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      if (!f.depth.valid(u, v)) continue;
+      ++valid;
+      const Eigen::Vector3d ray((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+      const double z = n_C.dot(q_C) / n_C.dot(ray);
+      max_err = std::max(max_err, std::abs(f.depth.at(u, v) - z));
+      const Eigen::Vector3f n = f.normals_C[static_cast<std::size_t>(v) * K.width + u];
+      ASSERT_NEAR((n.cast<double>() - n_C).norm(), 0.0, 1e-5);
+    }
+  }
+  EXPECT_EQ(valid, K.width * K.height);
+  EXPECT_LT(max_err, 1e-4);
+}
+
+TEST(RangeFinder, BackProjectedDepthLandsOnTheBoxSurface) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const Eigen::Vector3d half(0.03, 0.02, 0.015);
+  const int box = rf.add_mesh(make_box_mesh(half));
+  const Pose X_WO = pose_from_xyz_rpy({0.02, -0.01, 0.08}, {0.4, 0.7, -0.9});
+  const Pose X_WC = camera_above(1.0);
+  const Frame f = rf.render({{box, 1, X_WO}}, X_WC);
+  const CameraIntrinsics K = default_intrinsics();
+  int box_pixels = 0, floor_pixels = 0;
+  double max_box = 0.0, max_floor = 0.0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      if (!f.depth.valid(u, v)) continue;
+      const Eigen::Vector3d p_W = X_WC * K.back_project(u, v, f.depth.at(u, v));
+      if (f.label.at(u, v) == 1) {
+        ++box_pixels;
+        const Eigen::Vector3d p_O = X_WO.inverse() * p_W;
+        const double sd = (p_O.cwiseAbs() - half).maxCoeff();  // 0 on the surface of the box
+        max_box = std::max(max_box, std::abs(sd));
+      } else if (std::abs(p_W.x()) < 0.19 && std::abs(p_W.y()) < 0.14 && p_W.z() < 0.05) {
+        ++floor_pixels;
+        max_floor = std::max(max_floor, std::abs(p_W.z()));
+      }
+    }
+  }
+  EXPECT_GT(box_pixels, 1000);  // ~0.06 m x 0.04 m at 0.92 m, f = 1000 px
+  EXPECT_GT(floor_pixels, 50000);
+  EXPECT_LT(max_box, 1e-4);
+  EXPECT_LT(max_floor, 1e-4);
+}
+
+TEST(RangeFinder, BinIsDrawnWithLabelZeroAndOutsideIsNoReturn) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const Frame f = rf.render({}, camera_above(1.0));
+  EXPECT_NEAR(f.depth.at(320, 240), 1.0, 1e-5);  // bin floor
+  EXPECT_EQ(f.label.at(320, 240), 0);
+  EXPECT_FALSE(f.depth.valid(0, 0));  // 0.32 m off-axis on the floor: beyond the 0.21 m outer wall
+  EXPECT_FALSE(f.depth.valid(639, 479));
+  // Top of the +x wall (inner face at x = 0.2, top at z = 0.2, depth 0.8): u = 319.5 + 1000 * 0.205 / 0.8.
+  EXPECT_NEAR(f.depth.at(576, 240), 0.8, 1e-5);
+}
+
+TEST(RangeFinder, EmptySceneIsAllNaN) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const Frame f = rf.render({}, camera_above(1.0));
+  EXPECT_EQ(f.depth.valid_count(), 0u);
+  Rng rng(7);
+  SensorParams light;  // light-section defaults, everything on
+  const DepthImage sensed = rf.sense(f, {}, camera_above(1.0), light, rng);
+  EXPECT_EQ(sensed.valid_count(), 0u);
+
+  // With the bin, but looking up at the sky.
+  RangeFinder rf2(default_intrinsics(), BinParams{});
+  Pose X_WC = Pose::Identity();
+  X_WC.translation() = Eigen::Vector3d(0, 0, 1.0);  // camera z = world +z: looking up
+  const Frame up = rf2.render({}, X_WC);
+  EXPECT_EQ(up.depth.valid_count(), 0u);
+  for (const auto l : up.label.label) ASSERT_EQ(l, 0);
+  for (const auto& n : up.normals_C) ASSERT_EQ(n, Eigen::Vector3f::Zero());
+}
+
+TEST(RangeFinder, BadIntrinsicsThrowInputError) {
+  auto with = [](auto edit) {
+    CameraIntrinsics K;
+    edit(K);
+    return K;
+  };
+  const BinParams bin;
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.fx = 0; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.fy = -5; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.fx = std::nan(""); }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.fx = 1e12; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.width = 0; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.height = -3; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.width = 100000; }), bin), InputError);
+  EXPECT_THROW(RangeFinder(with([](CameraIntrinsics& K) { K.cx = 5000; }), bin), InputError);
+  BinParams bad_bin;
+  bad_bin.wall_thickness = 0.0;
+  EXPECT_THROW(RangeFinder(CameraIntrinsics{}, bad_bin), InputError);
+}
+
+TEST(RangeFinder, BadMeshesAndInstancesThrowInputError) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  EXPECT_THROW(rf.add_mesh(TriangleMesh{}), InputError);
+  TriangleMesh bad = make_box_mesh({0.01, 0.01, 0.01});
+  bad.triangles[3] = Eigen::Vector3i(0, 1, 99);
+  EXPECT_THROW(rf.add_mesh(bad), InputError);
+  TriangleMesh nan_mesh = make_box_mesh({0.01, 0.01, 0.01});
+  nan_mesh.vertices[0].x() = std::nan("");
+  EXPECT_THROW(rf.add_mesh(nan_mesh), InputError);
+
+  const int box = rf.add_mesh(make_box_mesh({0.01, 0.01, 0.01}));
+  EXPECT_EQ(rf.mesh_count(), 1);
+  const Pose X_WC = camera_above(1.0);
+  EXPECT_THROW((void)rf.render({{box + 1, 1, Pose::Identity()}}, X_WC), InputError);
+  EXPECT_THROW((void)rf.render({{-1, 1, Pose::Identity()}}, X_WC), InputError);
+  EXPECT_THROW((void)rf.render({{box, 70000, Pose::Identity()}}, X_WC), InputError);
+  Pose nan_pose = Pose::Identity();
+  nan_pose.translation().x() = std::nan("");
+  EXPECT_THROW((void)rf.render({{box, 1, nan_pose}}, X_WC), InputError);
+  EXPECT_THROW((void)rf.render({}, nan_pose), InputError);
+  Pose scaled = Pose::Identity();
+  scaled.linear() *= 2.0;
+  EXPECT_THROW((void)rf.render({{box, 1, scaled}}, X_WC), InputError);
+}
+
+TEST(RangeFinder, CameraInsideAnObjectSeesNothing) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const int box = rf.add_mesh(make_box_mesh({0.2, 0.2, 0.2}));
+  Pose X_WO = Pose::Identity();
+  X_WO.translation() = Eigen::Vector3d(0, 0, 1.0);  // the camera sits at the box centre
+  const Pose X_WC = camera_above(1.0);
+  const Frame f = rf.render({{box, 5, X_WO}}, X_WC);
+  EXPECT_EQ(f.depth.valid_count(), 0u);
+  for (const auto l : f.label.label) ASSERT_EQ(l, 5);  // what blocks the view is that object
+  Rng rng(3);
+  const DepthImage sensed = rf.sense(f, {{box, 5, X_WO}}, X_WC, SensorParams{}, rng);
+  EXPECT_EQ(sensed.valid_count(), 0u);
+  const auto vis = rf.visibility(f, {{box, 5, X_WO}}, X_WC);
+  ASSERT_EQ(vis.size(), 1u);
+  EXPECT_EQ(vis[0].visible_pixels, 640u * 480u);
+}
+
+TEST(RangeFinder, VisibilityCountsOcclusionAgainstAnUnoccludedRender) {
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const int box = rf.add_mesh(make_box_mesh({0.04, 0.04, 0.01}));
+  const Pose X_WC = camera_above(1.0);
+  const Pose lower = pose_from_xyz_rpy({-0.1, 0.0, 0.01}, {0, 0, 0});
+  const Pose upper = pose_from_xyz_rpy({-0.06, 0.0, 0.05}, {0, 0, 0});  // covers the +x half of `lower`
+  const Pose alone = pose_from_xyz_rpy({0.1, 0.05, 0.011}, {0, 0, 0.3});  // 1 mm clear: no z-fight with the floor
+  const Pose buried = pose_from_xyz_rpy({0.1, -0.08, -0.05}, {0, 0, 0});  // below the floor
+  const std::vector<RenderInstance> inst = {{box, 1, lower}, {box, 2, upper}, {box, 3, alone}, {box, 4, buried}};
+  const auto vis = rf.visibility(inst, X_WC);
+  ASSERT_EQ(vis.size(), 4u);
+  EXPECT_EQ(vis[0].label, 1);
+  // Lower top face spans x in [-0.14, -0.06] at depth 0.98; the upper box hides x > -0.1 * 0.98/0.94 ... in
+  // image terms: visible u < 319.5 + 1000 * (-0.10) / 0.94 against the lower face's u in [176.6, 258.3].
+  const double u_lo = 319.5 - 140.0 / 0.98, u_hi = 319.5 - 60.0 / 0.98, u_cut = 319.5 - 100.0 / 0.94;
+  EXPECT_NEAR(vis[0].fraction, (u_cut - u_lo) / (u_hi - u_lo), 0.03);
+  EXPECT_DOUBLE_EQ(vis[1].fraction, 1.0);
+  EXPECT_DOUBLE_EQ(vis[2].fraction, 1.0);
+  EXPECT_GT(vis[2].unoccluded_pixels, 5000u);
+  EXPECT_EQ(vis[3].visible_pixels, 0u);
+  EXPECT_GT(vis[3].unoccluded_pixels, 1000u);
+  EXPECT_DOUBLE_EQ(vis[3].fraction, 0.0);
+}
+
+TEST(RangeFinder, UnoccludedCountsMatchAFullRenderOfTheObjectAlone) {
+  // visibility() renders each object only inside its projected bounding box; the counts must equal
+  // those of a full-image render, also for objects cut by the image border or close to the camera.
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const int box = rf.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  const Pose X_WC = camera_above(1.0);
+  const std::vector<RenderInstance> inst = {{box, 1, pose_from_xyz_rpy({0.33, 0.0, 0.1}, {0.2, 0.1, 0.3})},
+                                            {box, 2, pose_from_xyz_rpy({0.0, -0.25, 0.3}, {1.0, 0.2, 0.0})},
+                                            {box, 3, pose_from_xyz_rpy({0.0, 0.0, 0.97}, {0.0, 0.0, 0.5})},
+                                            {box, 4, pose_from_xyz_rpy({2.0, 0.0, 0.1}, {0, 0, 0})}};
+  const auto vis = rf.visibility(inst, X_WC);
+  RangeFinder alone(default_intrinsics(), BinParams{});
+  alone.set_draw_bin(false);
+  const int box2 = alone.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  for (std::size_t i = 0; i < inst.size(); ++i) {
+    const Frame f = alone.render({{box2, inst[i].label, inst[i].X_WO}}, X_WC);
+    std::size_t n = 0;
+    for (const auto l : f.label.label) n += (l == inst[i].label) ? 1 : 0;
+    EXPECT_EQ(vis[i].unoccluded_pixels, n) << "instance " << i;
+  }
+  EXPECT_GT(vis[0].unoccluded_pixels, 0u);
+  EXPECT_EQ(vis[3].unoccluded_pixels, 0u);  // outside the field of view
+  EXPECT_EQ(vis[3].fraction, 0.0);
+}
+
+TEST(RangeFinder, TwoRangeFindersInterleavedGiveTheSameImages) {
+  RangeFinder a(default_intrinsics(), BinParams{});
+  CameraIntrinsics small;
+  small.width = 160;
+  small.height = 120;
+  small.fx = small.fy = 250;
+  small.cx = 79.5;
+  small.cy = 59.5;
+  RangeFinder b(small, BinParams{});
+  const int box_a = a.add_mesh(make_box_mesh({0.03, 0.02, 0.01}));
+  const int box_b = b.add_mesh(make_box_mesh({0.03, 0.02, 0.01}));
+  const Pose X_WO = pose_from_xyz_rpy({0.0, 0.0, 0.05}, {0.2, 0.1, 0.3});
+  const Frame fa1 = a.render({{box_a, 1, X_WO}}, camera_above());
+  const Frame fb = b.render({{box_b, 1, X_WO}}, camera_above());
+  {
+    RangeFinder c(small, BinParams{});  // created, used and destroyed between two renders of `a`
+    (void)c.render({}, camera_above());
+  }
+  const Frame fa2 = a.render({{box_a, 1, X_WO}}, camera_above());
+  EXPECT_EQ(fb.depth.width, 160);
+  EXPECT_NEAR(fb.depth.at(80, 60), 1.0 - 0.05 - 0.01, 2e-3);
+  ASSERT_EQ(fa1.depth.depth.size(), fa2.depth.depth.size());
+  EXPECT_EQ(0, std::memcmp(fa1.depth.depth.data(), fa2.depth.depth.data(), fa1.depth.depth.size() * sizeof(float)));
+}
+
+TEST(RangeFinder, BinMeshIsClosedAndSized) {
+  const TriangleMesh bin = make_bin_mesh(BinParams{});
+  const Aabb box = bin.bounding_box();
+  EXPECT_NEAR(box.min.x(), -0.21, 1e-12);
+  EXPECT_NEAR(box.max.y(), 0.16, 1e-12);
+  EXPECT_NEAR(box.min.z(), -0.01, 1e-12);
+  EXPECT_NEAR(box.max.z(), 0.2, 1e-12);
+  BinParams bad;
+  bad.inner_size.x() = -1;
+  EXPECT_THROW(make_bin_mesh(bad), InputError);
+}
+
+}  // namespace
+}  // namespace binpick
