@@ -1,0 +1,141 @@
+// Physics benchmarks: drop-and-settle of 20 and 50 casting-like parts, the paper-sim layout, and
+// one pick execution (sweep + lift + resettle) on a settled pile of 20.
+#include "binpick/core/model_io.hpp"
+#include "binpick/sim/world.hpp"
+
+#include "../../tests/sim/sim_fixtures.hpp"
+
+#include <benchmark/benchmark.h>
+#include <spdlog/spdlog.h>
+
+namespace {
+
+using namespace binpick;
+
+void BM_HeapDropAndSettle(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  const int n = static_cast<int>(state.range(0));
+  const Scene scene = sim_test::make_scene(n);
+  const ObjectModel casting = sim_test::make_casting_model();
+  std::uint64_t trial = 0;
+  double sim_time = 0, steps = 0, settled = 0;
+  for (auto _ : state) {
+    sim::World world(scene, {casting});
+    Rng rng = make_rng(1, trial++, "drop");
+    const sim::SettleReport r = world.populate(rng);
+    sim_time += r.settle_time;
+    steps += r.steps;
+    settled += r.settled ? 1 : 0;
+    benchmark::DoNotOptimize(world.ground_truth());
+  }
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["sim_s"] = sim_time / iters;
+  state.counters["steps"] = steps / iters;
+  state.counters["settled_frac"] = settled / iters;
+}
+BENCHMARK(BM_HeapDropAndSettle)->Arg(20)->Iterations(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeapDropAndSettle)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+/// The project's casting model (models/casting), when it loads.
+void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  const std::filesystem::path file = std::filesystem::path(__FILE__).parent_path() / "../../models/casting/casting.yaml";
+  ObjectModel casting;
+  try {
+    casting = load_model(file);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const Scene scene = sim_test::make_scene(static_cast<int>(state.range(0)));
+  std::uint64_t trial = 0;
+  double sim_time = 0, steps = 0, settled = 0;
+  for (auto _ : state) {
+    sim::World world(scene, {casting});
+    Rng rng = make_rng(1, trial++, "drop");
+    const sim::SettleReport r = world.populate(rng);
+    sim_time += r.settle_time;
+    steps += r.steps;
+    settled += r.settled ? 1 : 0;
+  }
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["sim_s"] = sim_time / iters;
+  state.counters["steps"] = steps / iters;
+  state.counters["settled_frac"] = settled / iters;
+}
+BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(20)->Iterations(4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
+
+void BM_PaperSimLayout(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  const Scene scene = sim_test::make_scene(20, LayoutKind::kPaperSim);
+  const ObjectModel casting = sim_test::make_casting_model();
+  std::uint64_t trial = 0;
+  for (auto _ : state) {
+    sim::World world(scene, {casting});
+    Rng rng = make_rng(1, trial++, "layout");
+    benchmark::DoNotOptimize(world.populate(rng));
+  }
+}
+BENCHMARK(BM_PaperSimLayout)->Iterations(4)->Unit(benchmark::kMillisecond);
+
+/// Top-down pick of the highest object at its true grasp (ground truth, as the `known` condition).
+PickPlan plan_for(const sim::World& world, const GripperModel& gripper) {
+  const auto gt = world.ground_truth();
+  const sim::ObjectState* top = nullptr;
+  for (const auto& s : gt) {
+    if (s.in_bin && (top == nullptr || s.X_WO.translation().z() > top->X_WO.translation().z())) top = &s;
+  }
+  const GraspPoint& g = world.models()[0].grasps[0];
+  const Eigen::Vector3d c = top->X_WO * g.center_O();
+  Eigen::Vector3d jaw = top->X_WO.linear() * g.jaw_axis_O();
+  jaw.z() = 0;
+  if (jaw.norm() < 1e-6) jaw = Eigen::Vector3d::UnitY();
+  jaw.normalize();
+  Pose X = Pose::Identity();
+  X.linear().col(2) = -Eigen::Vector3d::UnitZ();
+  X.linear().col(1) = jaw;
+  X.linear().col(0) = jaw.cross(-Eigen::Vector3d::UnitZ());
+  PickPlan plan;
+  plan.found = true;
+  plan.jaw_opening = std::min(gripper.max_opening, g.jaw_opening);
+  for (int k = 125; k >= 0; --k) {
+    X.translation() = c + Eigen::Vector3d(0, 0, 0.002 * k);
+    plan.approach.push_back(Waypoint{X, {}, {}});
+  }
+  for (int k = 1; k <= 125; ++k) {
+    X.translation() = c + Eigen::Vector3d(0, 0, 0.002 * k);
+    plan.lift.push_back(Waypoint{X, {}, {}});
+  }
+  plan.X_WG_grasp = plan.approach.back().X_WG;
+  return plan;
+}
+
+void BM_PickExecution(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  const Scene scene = sim_test::make_scene(20);
+  const ObjectModel casting = sim_test::make_casting_model();
+  const GripperModel gripper;
+  double successes = 0, collisions = 0, resettle_steps = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    sim::World world(scene, {casting});
+    Rng rng = make_rng(2, 0, "drop");
+    world.populate(rng);
+    const PickPlan plan = plan_for(world, gripper);
+    state.ResumeTiming();
+    const sim::PickOutcome out = world.execute_pick(plan, gripper);
+    successes += out.kind == sim::PickOutcome::kSuccess ? 1 : 0;
+    collisions += out.kind == sim::PickOutcome::kCollision ? 1 : 0;
+    resettle_steps += out.resettle.steps;
+  }
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["success_frac"] = successes / iters;
+  state.counters["collision_frac"] = collisions / iters;
+  state.counters["resettle_steps"] = resettle_steps / iters;
+}
+BENCHMARK(BM_PickExecution)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,111 @@
+// The simulated world (DESIGN.md §5): a Bullet bin with dynamic objects, drop and settle in the
+// scene's layout, ground truth, and kinematic pick execution. Bullet stays behind the pimpl.
+#pragma once
+
+#include "binpick/core/geometry.hpp"
+#include "binpick/core/gripper.hpp"
+#include "binpick/core/object_model.hpp"
+#include "binpick/core/pick_plan.hpp"
+#include "binpick/core/rng.hpp"
+#include "binpick/core/scene.hpp"
+
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace binpick::sim {
+
+/// Ground truth of one object. Ids are fixed at population: spec by spec in scene order (heap,
+/// paper-sim) or the index into drop.placed (explicit). Removed objects keep their last pose.
+struct ObjectState {
+  int id = -1;
+  int model = -1;          ///< index into the models given to World (= scene.objects index)
+  Pose X_WO = Pose::Identity();
+  bool in_bin = false;
+};
+
+struct SettleReport {
+  double settle_time = 0.0;       ///< simulated seconds this settle (or populate) took
+  bool settled = false;           ///< every body below the thresholds for the whole window
+  std::vector<int> left_bin;      ///< ids removed because they left the bin (sorted)
+  std::vector<int> still_moving;  ///< ids above the thresholds when max_time ran out (sorted)
+  int steps = 0;
+  int overflow = 0;               ///< objects that could not be spawned collision-free (heap)
+};
+
+struct PickOutcome {
+  enum Kind { kSuccess, kCollision, kGraspMiss, kNotExecuted };
+  Kind kind = kNotExecuted;
+  int grasped = -1;        ///< object captured at the grasp pose (ground truth), -1 = none
+  int hit_object = -1;     ///< first object hit (collision), -1 = none
+  bool hit_bin = false;    ///< first thing hit was the bin
+  std::string hit_part;    ///< "palm", "finger", "link_<i>" (index into arm_boxes_W)
+  double at_fraction = 0.0;  ///< where: 0 = approach start, 1 = grasp pose, 1 + s/L_approach on the lift
+  double penetration = 0.0;  ///< depth of the first contact (m)
+  std::string detail;      ///< one line for the logs
+  SettleReport resettle;   ///< the pile's resettle after the attempt
+};
+const char* to_string(PickOutcome::Kind kind);
+
+/// How execute_pick samples and reacts.
+struct ExecutionParams {
+  double max_step = 0.002;       ///< m between collision samples along the line
+  double max_step_angle = 0.02;  ///< rad between samples
+  double push_distance = 0.004;  ///< m the gripper keeps moving after a first contact (it pushes)
+  double contact_tolerance = 0.0;  ///< m: a contact counts when penetration > this
+};
+
+/// One trial's world. Deterministic: same scene, models, Rng state and build => bit-identical poses.
+class World {
+ public:
+  /// Builds the static bin and the per-model collision shapes. `models_per_spec[i]` is the model
+  /// of scene.objects[i]. Throws InputError for bad scene values (counts, time step, bin size,
+  /// placed poses) or a model without convex parts when decomposition is off.
+  World(const Scene& scene, std::vector<ObjectModel> models_per_spec);
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+  World(World&&) noexcept;
+  World& operator=(World&&) noexcept;
+
+  /// Spawns the objects per scene.drop.layout and settles (call once).
+  /// heap: uniform-SO(3) collision-free poses above the bin, in waves of drop.wave_size.
+  /// paper-sim: stable resting poses, apart on the floor (top-view footprints disjoint).
+  /// explicit: drop.placed poses as given (ids = placed indices).
+  SettleReport populate(Rng& rng);
+  /// Steps in windows of drop.settle_window until, over one window, every body moved less than
+  /// settle_linear * window and turned less than settle_angular * window (net motion, so contact
+  /// jiggle without drift counts as settled), or until drop.max_time; removes (and reports)
+  /// bodies that left the bin (centre outside the bin's outer footprint or below the floor).
+  SettleReport settle();
+  /// Adds one object of model `model` at X_WO (no settling); returns its id. For tests and tools.
+  int add_object(int model, const Pose& X_WO);
+
+  [[nodiscard]] std::vector<ObjectState> ground_truth() const;
+  /// (upper, lower) pairs of objects in contact, upper resting on lower; sorted, unique.
+  [[nodiscard]] std::vector<std::pair<int, int>> support_graph() const;
+  /// Ids of objects still in the bin, ascending.
+  [[nodiscard]] std::vector<int> in_bin() const;
+
+  /// Executes a plan: gripper boxes (and each waypoint's arm boxes) move kinematically along
+  /// approach then lift. A contact with anything but the captured target before the lift ends is
+  /// a collision (the gripper then pushes on for push_distance with physics, is withdrawn, the
+  /// pile resettles). At the grasp pose the target is the object that evaluate_capture() accepts
+  /// (best score), else grasp miss. Success removes the target and resettles the rest.
+  PickOutcome execute_pick(const PickPlan& plan, const GripperModel& gripper, const ExecutionParams& params = {});
+
+  /// Removes an object from the world (in_bin = false). Throws InputError for an unknown id.
+  void remove(int id);
+
+  [[nodiscard]] const Scene& scene() const;
+  [[nodiscard]] const std::vector<ObjectModel>& models() const;
+  /// Simulated time since construction (s).
+  [[nodiscard]] double time() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace binpick::sim

@@ -1,0 +1,422 @@
+#include "binpick/sim/world.hpp"
+
+#include "binpick/core/error.hpp"
+#include "binpick/sim/convex_hull.hpp"
+#include "binpick/sim/decomposition.hpp"
+#include "bullet_conversions.hpp"
+#include "world_impl.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace binpick::sim {
+
+using sim_detail::to_bt;
+using sim_detail::to_eigen;
+
+const char* to_string(PickOutcome::Kind kind) {
+  switch (kind) {
+    case PickOutcome::kSuccess: return "success";
+    case PickOutcome::kCollision: return "collision";
+    case PickOutcome::kGraspMiss: return "grasp-miss";
+    case PickOutcome::kNotExecuted: return "not-executed";
+  }
+  return "unknown";
+}
+
+namespace {
+
+constexpr btScalar kLinearDamping = 0.05f;
+constexpr btScalar kAngularDamping = 0.1f;
+
+std::string scene_label(const Scene& scene) { return scene.source.empty() ? std::string("scene '") + scene.name + "'" : scene.source.string(); }
+
+void require_positive(double value, const Scene& scene, const std::string& key) {
+  require_input(std::isfinite(value) && value > 0.0,
+                scene_label(scene) + ": key '" + key + "' = " + std::to_string(value) + ": expected a finite value > 0");
+}
+
+void validate_scene(const Scene& scene, std::size_t model_count) {
+  const std::string where = scene_label(scene);
+  require_input(model_count == scene.objects.size(), where + ": " + std::to_string(model_count) + " models for " +
+                                                         std::to_string(scene.objects.size()) + " object specs: expected one model per spec");
+  require_input(!scene.objects.empty(), where + ": key 'objects' is empty: expected at least one object spec");
+  require_positive(scene.bin.inner_size.x(), scene, "bin.inner_size[0]");
+  require_positive(scene.bin.inner_size.y(), scene, "bin.inner_size[1]");
+  require_positive(scene.bin.inner_size.z(), scene, "bin.inner_size[2]");
+  require_positive(scene.bin.wall_thickness, scene, "bin.wall_thickness");
+  const DropParams& d = scene.drop;
+  require_positive(d.time_step, scene, "drop.time_step");
+  require_positive(d.max_time, scene, "drop.max_time");
+  require_positive(d.settle_linear, scene, "drop.settle_linear");
+  require_positive(d.settle_angular, scene, "drop.settle_angular");
+  require_positive(d.settle_window, scene, "drop.settle_window");
+  require_input(std::isfinite(d.drop_height) && d.drop_height >= 0.0, where + ": key 'drop.drop_height' = " + std::to_string(d.drop_height) + ": expected a finite value >= 0");
+  require_input(d.wave_size >= 1, where + ": key 'drop.wave_size' = " + std::to_string(d.wave_size) + ": expected >= 1");
+  require_input(std::isfinite(d.margin) && d.margin >= 0.0 && d.margin < 0.02, where + ": key 'drop.margin' = " + std::to_string(d.margin) + ": expected 0 <= margin < 0.02 m");
+  require_input(std::isfinite(d.friction) && d.friction >= 0.0, where + ": key 'drop.friction' = " + std::to_string(d.friction) + ": expected >= 0");
+  require_input(std::isfinite(d.restitution) && d.restitution >= 0.0 && d.restitution <= 1.0, where + ": key 'drop.restitution' = " + std::to_string(d.restitution) + ": expected within [0, 1]");
+  if (d.layout == LayoutKind::kExplicit) {
+    for (std::size_t i = 0; i < d.placed.size(); ++i) {
+      const std::string key = where + ": key 'drop.placed[" + std::to_string(i) + "]";
+      require_input(d.placed[i].spec >= 0 && static_cast<std::size_t>(d.placed[i].spec) < scene.objects.size(),
+                    key + ".spec' = " + std::to_string(d.placed[i].spec) + ": expected an index into objects (0.." + std::to_string(scene.objects.size() - 1) + ")");
+      require_input(is_valid_pose(d.placed[i].X_WO), key + ".pose' = " + binpick::to_string(d.placed[i].X_WO) + ": expected a finite rigid pose");
+    }
+  } else {
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      require_input(scene.objects[i].count >= 1, where + ": key 'objects[" + std::to_string(i) + "].count' = " +
+                                                     std::to_string(scene.objects[i].count) + ": expected >= 1");
+    }
+  }
+}
+
+ModelShape build_shape(const ObjectModel& model, const DropParams& drop) {
+  const std::string label = "model '" + model.name + "'" + (model.source.empty() ? "" : " (" + model.source.string() + ")");
+  require_input(std::isfinite(model.mass) && model.mass > 0.0, label + ": mass = " + std::to_string(model.mass) + ": expected > 0 kg");
+  const std::vector<TriangleMesh> parts = physics_parts(model, drop.decompose);
+  ModelShape shape;
+  // Mass properties from the closed mesh when there is one (the true solid), else from the union of
+  // the hulls (overlaps counted twice: a small error accepted for meshes that are not closed).
+  MassProperties mp;
+  if (!model.mesh.empty() && model.mesh.is_watertight()) mp = mass_properties(model.mesh);
+  if (!(mp.volume > 0.0)) {
+    mp = MassProperties{};
+    Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+    std::vector<MassProperties> each;
+    for (const auto& part : parts) {
+      each.push_back(mass_properties(part));
+      mp.volume += each.back().volume;
+      moment += each.back().volume * each.back().center_of_mass;
+    }
+    require_input(mp.volume > 0.0, label + ": convex parts have no volume: expected solid parts");
+    mp.center_of_mass = moment / mp.volume;
+    for (const auto& e : each) {
+      const Eigen::Vector3d d = e.center_of_mass - mp.center_of_mass;
+      mp.inertia_per_density += e.inertia_per_density + e.volume * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+    }
+  }
+  const double density = model.mass / mp.volume;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(mp.inertia_per_density * density);
+  Eigen::Matrix3d R_OB = eig.eigenvectors();
+  if (R_OB.determinant() < 0) R_OB.col(2) *= -1.0;
+  shape.X_OB.linear() = R_OB;
+  shape.X_OB.translation() = mp.center_of_mass;
+  shape.X_BO = shape.X_OB.inverse();
+  const Eigen::Vector3d principal = eig.eigenvalues().cwiseMax(1e-12);
+  shape.local_inertia = to_bt(principal);
+  shape.mass = model.mass;
+  shape.volume = mp.volume;
+  shape.compound = std::make_unique<btCompoundShape>(true, static_cast<int>(parts.size()));
+  for (const auto& part : parts) {
+    std::vector<Eigen::Vector3d> points_B;
+    for (const auto& p : part.vertices) {
+      shape.points_O.push_back(p);
+      points_B.push_back(shape.X_BO * p);
+      shape.bounding_radius = std::max(shape.bounding_radius, points_B.back().norm());
+    }
+    // Shrink by the margin so that hull + margin = the true surface.
+    TriangleMesh shrunk = convex_hull(points_B, drop.margin);
+    if (shrunk.empty()) shrunk = convex_hull(points_B);
+    auto child = std::make_unique<btConvexHullShape>();
+    for (const auto& p : shrunk.vertices) child->addPoint(to_bt(p), false);
+    child->recalcLocalAabb();
+    // Polyhedral features: face-clipping contact manifolds, steadier resting contacts than GJK alone.
+    child->initializePolyhedralFeatures();
+    child->setMargin(static_cast<btScalar>(drop.margin));
+    shape.compound->addChildShape(btTransform::getIdentity(), child.get());
+    shape.children.push_back(std::move(child));
+  }
+  shape.compound->setMargin(static_cast<btScalar>(drop.margin));
+  return shape;
+}
+
+}  // namespace
+
+World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : scene(scene_in), models(std::move(models_in)) {
+  validate_scene(scene, models.size());
+  for (const auto& model : models) shapes.push_back(build_shape(model, scene.drop));
+
+  world.setGravity(btVector3(0, 0, static_cast<btScalar>(-9.81)));
+  // Islands below the settle thresholds for the settle window sleep (no collision work, zero
+  // velocity). Bullet keeps this time in a process-wide variable; every World sets it from its
+  // scene before stepping, so results still depend only on the scene.
+  gDeactivationTime = static_cast<btScalar>(scene.drop.settle_window);
+  btContactSolverInfo& info = world.getSolverInfo();
+  // Fixed iteration count and no order randomisation: the solve is a pure function of the state.
+  info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
+  info.m_numIterations = 10;
+  // Split impulse keeps deep-penetration recovery out of the velocities. (A threshold of 0, i.e.
+  // split impulse for every contact, makes resting boxes rock in a limit cycle: kept at Bullet's.)
+  info.m_splitImpulse = 1;
+  // Two friction directions per contact: one direction lets resting bodies slide sideways slowly.
+  info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+
+
+  // Static bin: inner faces exactly where BinParams puts them; the floor is thicker than the
+  // wall below z = 0 (invisible) so fast drops cannot tunnel through it.
+  const Eigen::Vector3d in = scene.bin.inner_size;
+  const double t = scene.bin.wall_thickness;
+  const double floor_t = std::max(t, 0.05);
+  const auto add_box = [&](const Eigen::Vector3d& half, const Eigen::Vector3d& center) {
+    auto box = std::make_unique<btBoxShape>(to_bt(half));
+    box->setMargin(static_cast<btScalar>(std::min(scene.drop.margin, 0.5 * half.minCoeff())));
+    auto object = std::make_unique<btCollisionObject>();
+    object->setCollisionShape(box.get());
+    Pose X = Pose::Identity();
+    X.translation() = center;
+    object->setWorldTransform(to_bt(X));
+    object->setFriction(static_cast<btScalar>(scene.drop.friction));
+    object->setRestitution(static_cast<btScalar>(scene.drop.restitution));
+    object->setUserIndex(static_cast<int>(bin_objects.size()));
+    object->setUserIndex2(kKindBin);
+    world.addCollisionObject(object.get(), kGroupBin, kGroupObject | kGroupGripper);
+    bin_shapes.push_back(std::move(box));
+    bin_objects.push_back(std::move(object));
+  };
+  const double wall_half_h = 0.5 * (in.z() + floor_t);
+  const double wall_cz = 0.5 * (in.z() - floor_t);
+  add_box({0.5 * in.x() + t, 0.5 * in.y() + t, 0.5 * floor_t}, {0, 0, -0.5 * floor_t});
+  add_box({0.5 * t, 0.5 * in.y() + t, wall_half_h}, {-0.5 * (in.x() + t), 0, wall_cz});
+  add_box({0.5 * t, 0.5 * in.y() + t, wall_half_h}, {0.5 * (in.x() + t), 0, wall_cz});
+  add_box({0.5 * in.x(), 0.5 * t, wall_half_h}, {0, -0.5 * (in.y() + t), wall_cz});
+  add_box({0.5 * in.x(), 0.5 * t, wall_half_h}, {0, 0.5 * (in.y() + t), wall_cz});
+}
+
+World::Impl::~Impl() {
+  for (auto& b : bodies) {
+    if (b.rigid) world.removeRigidBody(b.rigid.get());
+  }
+  for (auto& o : bin_objects) world.removeCollisionObject(o.get());
+}
+
+void World::Impl::step() {
+  gDeactivationTime = static_cast<btScalar>(scene.drop.settle_window);
+  // maxSubSteps = 0: exactly one step of time_step, no interpolation, no accumulator.
+  world.stepSimulation(static_cast<btScalar>(scene.drop.time_step), 0, static_cast<btScalar>(scene.drop.time_step));
+  time += scene.drop.time_step;
+}
+
+void World::Impl::spawn(int id, const Pose& X_WO_in) {
+  Body& b = bodies[static_cast<std::size_t>(id)];
+  const ModelShape& shape = shapes[static_cast<std::size_t>(b.model)];
+  btRigidBody::btRigidBodyConstructionInfo ci(static_cast<btScalar>(shape.mass), nullptr, shape.compound.get(), shape.local_inertia);
+  ci.m_startWorldTransform = to_bt(X_WO_in * shape.X_OB);
+  ci.m_friction = static_cast<btScalar>(scene.drop.friction);
+  ci.m_restitution = static_cast<btScalar>(scene.drop.restitution);
+  // Light damping stands in for the energy a real pile loses in its many micro-contacts.
+  ci.m_linearDamping = kLinearDamping;
+  ci.m_angularDamping = kAngularDamping;
+  ci.m_linearSleepingThreshold = static_cast<btScalar>(scene.drop.settle_linear);
+  ci.m_angularSleepingThreshold = static_cast<btScalar>(scene.drop.settle_angular);
+  b.rigid = std::make_unique<btRigidBody>(ci);
+  b.rigid->setUserIndex(id);
+  b.rigid->setUserIndex2(kKindObject);
+  // Continuous collision for fast drops: a swept sphere inside the body.
+  b.rigid->setCcdMotionThreshold(static_cast<btScalar>(0.5 * shape.bounding_radius));
+  b.rigid->setCcdSweptSphereRadius(static_cast<btScalar>(0.2 * shape.bounding_radius));
+  world.addRigidBody(b.rigid.get(), kGroupObject, kGroupObject | kGroupBin | kGroupGripper);
+  b.last_X_WO = X_WO(b);
+}
+
+int World::Impl::add(int model, const Pose& X_WO_in) {
+  require_input(model >= 0 && static_cast<std::size_t>(model) < models.size(),
+                "add_object: model = " + std::to_string(model) + ": expected an index below " + std::to_string(models.size()));
+  require_input(is_valid_pose(X_WO_in), "add_object: pose " + binpick::to_string(X_WO_in) + ": expected a finite rigid pose");
+  const int id = static_cast<int>(bodies.size());
+  bodies.push_back(Body{id, model, nullptr, X_WO_in});
+  spawn(id, X_WO_in);
+  return id;
+}
+
+void World::Impl::remove(int id) {
+  require_input(id >= 0 && static_cast<std::size_t>(id) < bodies.size(), "remove: object id " + std::to_string(id) + ": expected an id below " + std::to_string(bodies.size()));
+  Body& b = bodies[static_cast<std::size_t>(id)];
+  if (!b.rigid) return;
+  b.last_X_WO = X_WO(b);
+  world.removeRigidBody(b.rigid.get());
+  b.rigid.reset();
+  // Bodies resting on the removed one may be asleep; Bullet would leave them floating.
+  activate_all();
+}
+
+Pose World::Impl::X_WO(const Body& b) const {
+  if (!b.rigid) return b.last_X_WO;
+  return to_eigen(b.rigid->getWorldTransform()) * shapes[static_cast<std::size_t>(b.model)].X_BO;
+}
+
+bool World::Impl::outside_bin(const btRigidBody& rigid) const {
+  const btVector3 p = rigid.getWorldTransform().getOrigin();
+  const Eigen::Vector3d in = scene.bin.inner_size;
+  const double t = scene.bin.wall_thickness;
+  return std::abs(p.x()) > 0.5 * in.x() + t || std::abs(p.y()) > 0.5 * in.y() + t || p.z() < -0.02;
+}
+
+void World::Impl::remove_escaped(std::vector<int>& left_bin) {
+  for (auto& b : bodies) {
+    if (b.rigid && outside_bin(*b.rigid)) {
+      spdlog::warn("sim: object {} left the bin at {}; removed", b.id, binpick::to_string(X_WO(b)));
+      left_bin.push_back(b.id);
+      remove(b.id);
+    }
+  }
+}
+
+void World::Impl::activate_all() {
+  for (auto& b : bodies) {
+    if (b.rigid) b.rigid->activate(true);
+  }
+}
+
+SettleReport World::Impl::settle() {
+  SettleReport report;
+  activate_all();
+  const DropParams& d = scene.drop;
+  const int max_steps = static_cast<int>(std::ceil(d.max_time / d.time_step));
+  const int window_steps = std::max(1, static_cast<int>(std::ceil(d.settle_window / d.time_step)));
+  const double window = window_steps * d.time_step;
+  // Motion over a window, not instantaneous velocity: resting contacts in Bullet keep a small
+  // limit-cycle jiggle (velocity above the thresholds, no net motion) that must count as settled.
+  const auto poses = [&] {
+    std::vector<btTransform> out(bodies.size(), btTransform::getIdentity());
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].rigid) out[i] = bodies[i].rigid->getWorldTransform();
+    }
+    return out;
+  };
+  const auto moved = [&](std::size_t i, const std::vector<btTransform>& start) {
+    const btTransform& now = bodies[i].rigid->getWorldTransform();
+    const double dp = (now.getOrigin() - start[i].getOrigin()).length();
+    btQuaternion q;
+    (start[i].getBasis().transpose() * now.getBasis()).getRotation(q);
+    const double angle = q.getAngle();
+    return dp > d.settle_linear * window || std::min(angle, 2 * M_PI - angle) > d.settle_angular * window;
+  };
+  std::vector<btTransform> window_start = poses();
+  int since_window = 0;
+  while (report.steps < max_steps) {
+    step();
+    ++report.steps;
+    ++since_window;
+    std::size_t before = report.left_bin.size();
+    remove_escaped(report.left_bin);
+    if (report.left_bin.size() != before) {
+      window_start = poses();
+      since_window = 0;
+      continue;
+    }
+    if (since_window < window_steps) continue;
+    bool all_quiet = true;
+    for (std::size_t i = 0; i < bodies.size() && all_quiet; ++i) {
+      if (bodies[i].rigid && moved(i, window_start)) all_quiet = false;
+    }
+    if (all_quiet) {
+      report.settled = true;
+      break;
+    }
+    window_start = poses();
+    since_window = 0;
+  }
+  if (!report.settled) {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].rigid && (since_window == 0 || moved(i, window_start))) {
+        const btRigidBody& r = *bodies[i].rigid;
+        if (since_window > 0 || r.getLinearVelocity().length() >= d.settle_linear || r.getAngularVelocity().length() >= d.settle_angular) {
+          report.still_moving.push_back(bodies[i].id);
+        }
+      }
+    }
+    spdlog::warn("sim: {} bodies still moving after {} s", report.still_moving.size(), d.max_time);
+  }
+  for (auto& b : bodies) {
+    if (b.rigid) b.rigid->setDamping(kLinearDamping, kAngularDamping);
+  }
+  report.settle_time = report.steps * d.time_step;
+  std::sort(report.left_bin.begin(), report.left_bin.end());
+  for (auto& b : bodies) b.last_X_WO = X_WO(b);
+  return report;
+}
+
+double World::Impl::pile_top() const {
+  double top = 0.0;
+  for (const auto& b : bodies) {
+    if (!b.rigid) continue;
+    btVector3 lo, hi;
+    b.rigid->getAabb(lo, hi);
+    top = std::max(top, static_cast<double>(hi.z()));
+  }
+  return top;
+}
+
+World::World(const Scene& scene, std::vector<ObjectModel> models_per_spec)
+    : impl_(std::make_unique<Impl>(scene, std::move(models_per_spec))) {}
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+SettleReport World::populate(Rng& rng) {
+  require_input(!impl_->populated, scene_label(impl_->scene) + ": populate called twice: expected a fresh World per trial");
+  impl_->populated = true;
+  switch (impl_->scene.drop.layout) {
+    case LayoutKind::kHeap: return impl_->populate_heap(rng);
+    case LayoutKind::kPaperSim: return impl_->populate_paper_sim(rng);
+    case LayoutKind::kExplicit: return impl_->populate_explicit();
+  }
+  return {};
+}
+
+SettleReport World::settle() { return impl_->settle(); }
+
+int World::add_object(int model, const Pose& X_WO) { return impl_->add(model, X_WO); }
+
+std::vector<ObjectState> World::ground_truth() const {
+  std::vector<ObjectState> out;
+  for (const auto& b : impl_->bodies) out.push_back({b.id, b.model, impl_->X_WO(b), b.rigid != nullptr});
+  return out;
+}
+
+std::vector<std::pair<int, int>> World::support_graph() const {
+  std::vector<std::pair<int, int>> pairs;
+  btDispatcher& dispatcher = impl_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    const auto* a = manifold->getBody0();
+    const auto* b = manifold->getBody1();
+    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
+    btVector3 normal(0, 0, 0);
+    int touching = 0;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      const btManifoldPoint& p = manifold->getContactPoint(c);
+      if (p.getDistance() > 0.002f) continue;
+      normal += p.m_normalWorldOnB;  // points from b towards a
+      ++touching;
+    }
+    if (touching == 0 || normal.length2() == 0) continue;
+    normal.normalize();
+    // A contact normal steeper than ~70° from vertical is leaning, not support.
+    if (normal.z() > 0.3f) pairs.emplace_back(a->getUserIndex(), b->getUserIndex());
+    if (normal.z() < -0.3f) pairs.emplace_back(b->getUserIndex(), a->getUserIndex());
+  }
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  return pairs;
+}
+
+std::vector<int> World::in_bin() const {
+  std::vector<int> ids;
+  for (const auto& b : impl_->bodies) {
+    if (b.rigid) ids.push_back(b.id);
+  }
+  return ids;
+}
+
+void World::remove(int id) { impl_->remove(id); }
+const Scene& World::scene() const { return impl_->scene; }
+const std::vector<ObjectModel>& World::models() const { return impl_->models; }
+double World::time() const { return impl_->time; }
+
+}  // namespace binpick::sim

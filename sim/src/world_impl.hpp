@@ -1,0 +1,81 @@
+// World::Impl: the Bullet objects behind binpick::sim::World, shared by the world, layout and
+// pick-execution sources (internal to sim/).
+#pragma once
+
+#include "binpick/sim/world.hpp"
+
+#include <btBulletCollisionCommon.h>
+#include <btBulletDynamicsCommon.h>
+
+#include <memory>
+#include <vector>
+
+namespace binpick::sim {
+
+/// Collision filter groups: the bin, the objects, and gripper/arm probes.
+enum FilterGroup : int { kGroupObject = 1, kGroupBin = 2, kGroupGripper = 64 };
+/// btCollisionObject::getUserIndex2() tells what a collision object is.
+enum ObjectKind : int { kKindObject = 0, kKindBin = 1, kKindGripper = 2 };
+
+/// The collision shape and mass properties of one model, shared by all its bodies. Body frame B:
+/// centre of mass and principal axes (Bullet requires it); X_OB locates it in the object frame.
+struct ModelShape {
+  std::vector<std::unique_ptr<btConvexHullShape>> children;
+  std::unique_ptr<btCompoundShape> compound;
+  Pose X_OB = Pose::Identity();
+  Pose X_BO = Pose::Identity();
+  btVector3 local_inertia{0, 0, 0};
+  double mass = 0.0;
+  double volume = 0.0;
+  double bounding_radius = 0.0;           ///< max distance of a hull vertex from the centre of mass
+  std::vector<Eigen::Vector3d> points_O;  ///< hull vertices of every part (object frame)
+};
+
+struct Body {
+  int id = -1;
+  int model = -1;
+  std::unique_ptr<btRigidBody> rigid;  ///< null when removed or never spawned
+  Pose last_X_WO = Pose::Identity();
+};
+
+struct World::Impl {
+  Impl(const Scene& scene, std::vector<ObjectModel> models);
+  ~Impl();
+
+  Scene scene;
+  std::vector<ObjectModel> models;
+  std::vector<ModelShape> shapes;
+  bool populated = false;
+  double time = 0.0;
+
+  btDefaultCollisionConfiguration configuration;
+  btCollisionDispatcher dispatcher{&configuration};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
+
+  std::vector<std::unique_ptr<btBoxShape>> bin_shapes;
+  std::vector<std::unique_ptr<btCollisionObject>> bin_objects;
+  std::vector<Body> bodies;  ///< index = object id
+
+  void step();
+  /// Adds a body for object `id` (bodies[id] must exist) at X_WO.
+  void spawn(int id, const Pose& X_WO);
+  /// Creates a new object id of `model` at X_WO.
+  int add(int model, const Pose& X_WO);
+  void remove(int id);
+  [[nodiscard]] Pose X_WO(const Body& body) const;
+  [[nodiscard]] bool outside_bin(const btRigidBody& rigid) const;
+  /// Removes bodies that left the bin, appending their ids.
+  void remove_escaped(std::vector<int>& left_bin);
+  void activate_all();
+  SettleReport settle();
+  /// Highest point of any body's AABB (the bin floor when empty).
+  [[nodiscard]] double pile_top() const;
+
+  SettleReport populate_heap(Rng& rng);
+  SettleReport populate_paper_sim(Rng& rng);
+  SettleReport populate_explicit();
+};
+
+}  // namespace binpick::sim
