@@ -100,6 +100,9 @@ int run_cli(int argc, char** argv) {
   conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::Range(1, 1000000));
   conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
   conditions->add_option("--out", paper_cmd.out, "output folder");
+  auto* experiment = cli.add_subcommand("paper-experiment", "The paper's §8 experiment: three castings, object 3 hidden; checks the result");
+  experiment->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-experiment.yaml)");
+  experiment->add_option("--out", paper_cmd.out, "output folder");
   gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")->required()->check(CLI::Range(0.0, 1.0));
 #endif
 
@@ -128,6 +131,7 @@ int run_cli(int argc, char** argv) {
     }
     if (sim20->parsed()) return run_paper_sim20_command(paper_cmd);
     if (conditions->parsed()) return run_paper_conditions_command(paper_cmd);
+    if (experiment->parsed()) return run_paper_experiment_command(paper_cmd);
     if (trials->parsed() || gate->parsed()) {
       batch_cmd.options.condition = parse_condition(batch_condition);
       batch_cmd.gate = gate->parsed();

@@ -66,5 +66,8 @@ struct PaperCommand {
 int run_paper_sim20_command(const PaperCommand& command);
 /// Figs. 7–9: the three environment-information conditions over `trials` trials each.
 int run_paper_conditions_command(const PaperCommand& command);
+/// §8: three castings, object 3 hidden below objects 1 and 2; returns 0 when the paper's result
+/// holds (object 1 rejected because of a possible object where object 3 lies, object 2 picked).
+int run_paper_experiment_command(const PaperCommand& command);
 
 }  // namespace binpick::app

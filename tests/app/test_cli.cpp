@@ -1,0 +1,49 @@
+// The CLI's contract: exit 0 ok, 2 bad input with one line naming what is wrong, never a crash.
+#include "binpick/app/cli.hpp"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+namespace binpick::app {
+namespace {
+
+int run(std::vector<std::string> args) {
+  args.insert(args.begin(), "binpick");
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  return run_cli(static_cast<int>(argv.size()), argv.data());
+}
+
+const std::string kScenes = std::string(BINPICK_TEST_DATA) + "/scenes/";
+
+TEST(CliTest, VersionAndHelp) {
+  EXPECT_EQ(run({"--version"}), 0);
+  EXPECT_EQ(run({"run", "--help"}), 0);
+}
+
+TEST(CliTest, BadInputExitsTwoWithOneLine) {
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"validate", kScenes + "bad/unknown_key.yaml"}), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(err, "binpick: error: " + kScenes + "bad/unknown_key.yaml:3: key 'objects[0].cuont': unknown key (expected one of: model, count)\n");
+  EXPECT_EQ(run({"no-such-command"}), 2);
+  EXPECT_EQ(run({"validate"}), 2);  // missing argument
+  EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);
+  EXPECT_EQ(run({"run", "--condition", "everything"}), 2);
+}
+
+TEST(CliTest, ValidateLoadsEveryReferencedFile) {
+  // The stub "model" resolves as a path but is not a model file: validate must load it and fail.
+  EXPECT_EQ(run({"validate", kScenes + "good.yaml"}), 2);
+  EXPECT_EQ(run({"validate", kScenes + "tiny.yaml"}), 0);
+  EXPECT_EQ(run({"validate", std::string(BINPICK_SOURCE_DIR) + "/scenes/default.yaml"}), 0);
+}
+
+TEST(CliTest, RecognizeRejectsMismatchedCamera) {
+  EXPECT_EQ(run({"recognize", "--depth", "/nonexistent/depth.png", "--camera", "/nonexistent/c.json", "--model", "m.yaml"}), 2);
+}
+
+}  // namespace
+}  // namespace binpick::app
