@@ -8,6 +8,7 @@
 #include "binpick/recognition/positions.hpp"
 #include "binpick/recognition/possible.hpp"
 #include "binpick/recognition/refine.hpp"
+#include "binpick/recognition/verify.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -50,6 +51,7 @@ struct Hypothesis {
   int peak_votes = 0;
   int support = 0;
   Explanation explained;
+  double score = 0.0;  // depth samples the image confirms minus weighted contradictions (0 without an image)
   std::vector<SceneRef> features;  // distinct scene features of the supporting votes
   std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
 };
@@ -106,6 +108,27 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
   return e;
 }
 
+// Depth verification (beyond the paper). Measured on rendered heaps and the paper's layout.
+constexpr double kSampleSpacing = 0.004;       // m between surface samples
+constexpr double kCoarseSpacing = 0.008;       // m, for placing along lines and gating
+constexpr double kInlierTolerance = 0.004;     // m: a sample the image confirms
+constexpr double kSeeThroughMargin = 0.005;    // m: measured farther than the model by more than this
+constexpr double kMaxSeeThrough = 0.05;        // fraction of measured samples
+constexpr int kMinVerifySamples = 20;
+constexpr double kMaxPossibleSeeThrough = 0.5;  // possible objects: only clearly contradicted positions go
+constexpr double kMinInlierFraction = 0.35;    // of the samples facing the camera: explains enough of its surface
+constexpr double kMinFreeInlierFraction = 0.5; // of a hypothesis' confirmed pixels not taken by a stronger one
+constexpr int kMinInliers = 10;
+constexpr double kLineStep = 0.006;            // m between positions tried along a free line
+constexpr int kMaxLineSteps = 24;
+constexpr int kClaimCell = 5;                  // px: about the sample spacing at the working distance
+
+constexpr double kThroughWeight = 3.0;         // a contradicted sample outweighs a confirmed one
+double depth_score(const DepthSupport& s) { return s.inliers - kThroughWeight * s.through; }
+
+Eigen::Vector3d box_centre(const ObjectModel& m, const Pose& X_CO) { return X_CO * m.boundary_box.X_AB.translation(); }
+double min_half_extent(const ObjectModel& m) { return m.boundary_box.half_extents.minCoeff(); }
+
 double model_diameter(const ObjectModel& m) {
   return m.diameter > 0.0 ? m.diameter : 2.0 * m.boundary_box.half_extents.norm();
 }
@@ -114,6 +137,11 @@ double model_diameter(const ObjectModel& m) {
 
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params) {
+  return recognize_features(models, features, camera, params, nullptr);
+}
+
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
+                                     const Camera& camera, const RecognitionParams& params, const DepthImage* depth) {
   validate(params);
   const auto t_total = Clock::now();
   RecognitionResult result;
@@ -126,6 +154,58 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   const double slack = std::max(0.003, 0.5 * params.cluster_radius);
 
   std::vector<Hypothesis> detected, possible;
+  const bool use_depth = depth != nullptr && params.verify;
+  // Fine samples verify and rank; coarse ones (a few hundred per model) place, choose and gate.
+  std::vector<SurfaceSamples> samples(models.size()), coarse(models.size());
+  if (use_depth)
+    for (std::size_t mi = 0; mi < models.size(); ++mi) {
+      samples[mi] = sample_surface(models[mi], kSampleSpacing);
+      coarse[mi] = sample_surface(models[mi], kCoarseSpacing);
+    }
+  auto support_of = [&](const Hypothesis& h, bool keep_pixels = false) {
+    return depth_support(samples[h.model], h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, keep_pixels);
+  };
+  auto coarse_support = [&](const Hypothesis& h) {
+    return depth_support(coarse[h.model], h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
+  };
+  // Clearly contradicted hypotheses are dropped before refinement and fine verification.
+  auto clearly_wrong = [&](const DepthSupport& s) {
+    return (s.measured >= kMinVerifySamples / 2 && s.through_fraction() > 2.0 * kMaxSeeThrough) ||
+           s.inliers < 0.5 * kMinInlierFraction * s.facing;
+  };
+  // Coarse to fine along the free line: kLineStep apart, then halving the step around the best.
+  auto place_on_line = [&](const Hypothesis& h, const PositionCluster& c) -> Eigen::Vector3d {
+    Hypothesis probe = h;
+    auto inliers_at = [&](double s_i) {
+      probe.X_CO.translation() = c.t_CO + s_i * c.free_direction_C;
+      return depth_score(coarse_support(probe));
+    };
+    const double lo = std::min(c.s_min, c.s_max), hi = std::max(c.s_min, c.s_max);
+    double best_s = 0.5 * (lo + hi);
+    if (hi - lo < kLineStep) return c.t_CO + best_s * c.free_direction_C;
+    const int n = std::min(kMaxLineSteps, static_cast<int>(std::floor((hi - lo) / kLineStep)) + 1);
+    const double step = (hi - lo) / std::max(1, n - 1);
+    double best = -1e300;
+    for (int i = 0; i < n; ++i) {
+      const double k = inliers_at(lo + i * step);
+      if (k > best) {
+        best = k;
+        best_s = lo + i * step;
+      }
+    }
+    for (double d = 0.5 * step; d >= 0.5 * kInlierTolerance; d *= 0.5) {
+      const double centre = best_s;
+      for (const double s_i : {centre - d, centre + d}) {
+        if (s_i < lo || s_i > hi) continue;
+        const double k = inliers_at(s_i);
+        if (k > best) {
+          best = k;
+          best_s = s_i;
+        }
+      }
+    }
+    return c.t_CO + best_s * c.free_direction_C;
+  };
   std::vector<std::vector<Vote>> all_votes(models.size());
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     const ObjectModel& model = models[mi];
@@ -180,12 +260,20 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
       if (peak.high) {
         for (const auto& c : clusters) {
           Hypothesis h = make(c);
-          // One vote alone leaves the position on a line: not a detection, but a possible object.
-          if (h.support >= 2) detected.push_back(std::move(h));
-          else {
-            h.positions = representative_positions(c, params.possible_interval);
-            possible.push_back(std::move(h));
+          // A position left free along a line is placed where the image confirms most surface;
+          // verification then decides. Without an image, one vote alone is not a detection but a
+          // possible object.
+          if (use_depth && !c.determined) h.X_CO.translation() = place_on_line(h, c);
+          if (h.support < 2) {
+            Hypothesis p = make(c);
+            p.positions = representative_positions(c, params.possible_interval);
+            possible.push_back(std::move(p));
           }
+          if (use_depth && clearly_wrong(coarse_support(h))) {
+            ++st.rejected_by_verify;
+            continue;
+          }
+          if (h.support >= 2 || use_depth) detected.push_back(std::move(h));
         }
         st.positions_ms += ms_since(t0);
       } else {
@@ -200,11 +288,49 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
     }
   }
 
-  // Duplicate suppression: strongest first; a detection mostly made of features that a stronger
-  // one already explains, or at the same pose, is the same object seen through other votes.
+  // Refinement first, so that verification and ranking see the better pose. Without a depth image
+  // the refined pose is kept only when more patches agree with it than with the voted one (with the
+  // same patches the clusters' least squares is already the better estimate, measured); with one,
+  // the pose the image confirms more is kept.
   auto t0 = Clock::now();
   for (auto& h : detected) h.explained = explain(models[h.model], features, h.X_CO, params, slack);
+  if (params.refine)
+    for (auto& h : detected) {
+      Hypothesis r = h;
+      r.X_CO = refine_pose(models[h.model], features, h.X_CO, params);
+      r.explained = explain(models[h.model], features, r.X_CO, params, slack);
+      if (use_depth) {
+        if (depth_score(coarse_support(r)) > depth_score(coarse_support(h))) h = std::move(r);
+      } else if (r.explained.planes > h.explained.planes) {
+        h = std::move(r);
+      }
+    }
+  st.refine_ms = ms_since(t0);
+
+  // Verification: a hypothesis whose model surface the sensor sees through is wrong.
+  t0 = Clock::now();
+  if (use_depth) {
+    std::vector<Hypothesis> kept;
+    for (auto& h : detected) {
+      const DepthSupport s = support_of(h);
+      if ((s.measured >= kMinVerifySamples && s.through_fraction() > kMaxSeeThrough) ||
+          s.inliers < kMinInlierFraction * s.facing) {
+        ++st.rejected_by_verify;
+        continue;
+      }
+      h.score = depth_score(s);
+      kept.push_back(std::move(h));
+    }
+    detected = std::move(kept);
+  }
+  st.refine_ms += ms_since(t0);
+
+  // Duplicate suppression: strongest first (most surface confirmed by the image, else most patches
+  // explained); a hypothesis whose confirmed pixels a stronger one already took, or mostly made of
+  // its features, or at the same pose, is the same object seen through other votes.
+  t0 = Clock::now();
   std::stable_sort(detected.begin(), detected.end(), [](const Hypothesis& a, const Hypothesis& b) {
+    if (a.score != b.score) return a.score > b.score;
     if (a.explained.planes != b.explained.planes) return a.explained.planes > b.explained.planes;
     if (std::abs(a.explained.fit - b.explained.fit) > 1e-6) return a.explained.fit > b.explained.fit;
     if (a.support != b.support) return a.support > b.support;
@@ -212,19 +338,40 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   });
   std::vector<Hypothesis> accepted;
   std::vector<SceneRef> explained;
+  // Claims on a grid of kClaimCell-pixel cells: samples are a few pixels apart, so two poses of the
+  // same surface confirm neighbouring pixels rather than the same ones.
+  std::vector<char> claimed;
+  const int claim_cols = use_depth ? depth->width / kClaimCell + 1 : 0;
+  auto claim_cell = [&](std::int32_t px) {
+    return (px / depth->width) / kClaimCell * claim_cols + (px % depth->width) / kClaimCell;
+  };
+  if (use_depth) claimed.assign(static_cast<std::size_t>(claim_cols) * (depth->height / kClaimCell + 1), 0);
   for (auto& h : detected) {
     const ObjectModel& model = models[h.model];
     bool duplicate = false;
     for (const auto& a : accepted) {
-      if (overlap_fraction(h.features, a.features) >= 0.5) duplicate = true;
+      if (!use_depth && overlap_fraction(h.features, a.features) >= 0.5) duplicate = true;
       if (a.model == h.model && (a.X_CO.translation() - h.X_CO.translation()).norm() < 0.1 * model_diameter(model) &&
           symmetric_rotation_angle(a.X_CO.linear(), h.X_CO.linear(), model.symmetries) < 2.0 * params.hough_bin)
         duplicate = true;
+      // Two solids cannot share their centres: a differently turned pose there (e.g. the half turn
+      // that maps a plane and a cylinder axis onto themselves) is the same object, weaker.
+      if (use_depth && (box_centre(models[a.model], a.X_CO) - box_centre(model, h.X_CO)).norm() <
+                           std::min(min_half_extent(models[a.model]), min_half_extent(model)))
+        duplicate = true;
+    }
+    DepthSupport s;
+    if (use_depth && !duplicate) {
+      s = support_of(h, true);
+      int free = 0;
+      for (const auto px : s.inlier_pixels) free += claimed[claim_cell(px)] ? 0 : 1;
+      if (free < kMinFreeInlierFraction * static_cast<double>(s.inliers) || free < kMinInliers) duplicate = true;
     }
     if (duplicate) {
       ++st.suppressed;
       continue;
     }
+    for (const auto px : s.inlier_pixels) claimed[claim_cell(px)] = 1;
     accepted.push_back(h);
     for (const auto& f : h.features)
       if (std::find(explained.begin(), explained.end(), f) == explained.end()) explained.push_back(f);
@@ -232,23 +379,22 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   st.positions_ms += ms_since(t0);
 
   t0 = Clock::now();
-  if (params.refine)
-    for (auto& h : accepted) {
-      // Kept only when more patches agree with the refined pose than with the voted one: with the
-      // same patches the clusters' least squares is already the better estimate (measured).
-      const Pose X = refine_pose(models[h.model], features, h.X_CO, params);
-      const Explanation e = explain(models[h.model], features, X, params, slack);
-      if (e.planes > h.explained.planes) {
-        h.X_CO = X;
-        h.explained = e;
-      }
-    }
-  st.refine_ms = ms_since(t0);
-
-  t0 = Clock::now();
   std::vector<Hypothesis> kept_possible;
   for (auto& h : possible) {
     if (overlap_fraction(h.features, explained) >= 1.0) continue;  // its patches belong to detections
+    if (use_depth) {
+      // A representative position the sensor sees through (floor or objects behind where it
+      // would be) is not possible; an object with none left is dropped.
+      std::vector<Eigen::Vector3d> kept;
+      Hypothesis probe = h;
+      for (const auto& t : h.positions) {
+        probe.X_CO.translation() = t;
+        const DepthSupport s = coarse_support(probe);
+        if (s.measured < kMinVerifySamples / 2 || s.through_fraction() <= kMaxPossibleSeeThrough) kept.push_back(t);
+      }
+      if (kept.empty()) continue;
+      h.positions = std::move(kept);
+    }
     const ObjectModel& model = models[h.model];
     bool duplicate = false;
     for (const auto& a : accepted) {

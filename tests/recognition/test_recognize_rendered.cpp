@@ -47,8 +47,11 @@ TEST(RecognizeRendered, TiltedBoxesOnAFloorAreDetected) {
               r1.stats.possible, e1.undetected_covered, e1.undetected);
   EXPECT_EQ(e1.correct, e.correct);
   EXPECT_EQ(e1.undetected_covered, e1.undetected);
-  for (const auto& o : e.objects)
-    if (o.correct) EXPECT_LT(o.mssd_relative, 0.1);
+  for (const auto& o : e.objects) {
+    if (o.correct) {
+      EXPECT_LT(o.mssd_relative, 0.1);
+    }
+  }
 }
 
 TEST(SeeThroughFraction, TrueBoxIsConsistentAndAFloatingOneIsNot) {

@@ -33,7 +33,7 @@ struct RecognitionStats {
   std::size_t hough_dense_bytes = 0;  ///< what a dense int32 accumulator would need, summed over models
   long long far_pairs = 0;     ///< scene pairs skipped as farther apart than the model (summed over models)
   int invalid_vote_lines = 0;  ///< votes whose position line was empty (patch cannot fit the face)
-  int rejected_by_verify = 0;  ///< detections removed by the depth-consistency check
+  int rejected_by_verify = 0;  ///< hypotheses (position clusters) the depth image contradicts
   int suppressed = 0;          ///< duplicate detections removed (shared features)
   int models_skipped = 0;      ///< models with fewer than two usable features
   double features_ms = 0.0, voting_ms = 0.0, peaks_ms = 0.0, positions_ms = 0.0,
@@ -63,6 +63,14 @@ struct RecognitionResult {
 /// Throws InputError for out-of-range parameters.
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params);
+
+/// The same with the depth image the features came from (nullptr = as above). With it and
+/// params.verify, every hypothesis is checked against the image before duplicate suppression: one
+/// whose camera-facing surface the sensor sees through is rejected, the rest are ranked by the
+/// surface the image confirms, and one whose confirmed pixels a stronger one already explains is
+/// a duplicate. The refined pose is kept when the image confirms it more than the voted one.
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
+                                     const Camera& camera, const RecognitionParams& params, const DepthImage* depth);
 
 /// Runs the whole pipeline. Models with fewer than two usable features are skipped (a warning
 /// via the logger); an all-NaN image gives an empty result. Throws InputError when the image
