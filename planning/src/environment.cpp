@@ -1,6 +1,8 @@
 // Environment information from recognition's output (or ground truth in the `known` condition).
 #include "binpick/planning/environment.hpp"
 
+#include <cmath>
+
 #include "binpick/core/error.hpp"
 
 namespace binpick::planning {
@@ -71,7 +73,12 @@ Environment build_environment(const std::vector<ObjectModel>& models, const std:
         const ObjectModel& m = model_at(models, possible[i].model, what);
         for (const Pose& X_WO : possible[i].X_WO_representatives) {
           require_pose(X_WO, what);
-          env.boxes.push_back({object_box_W(m, X_WO), BoxKind::kUncertain, static_cast<int>(i)});
+          const OrientedBox box = object_box_W(m, X_WO);
+          // An object cannot be outside the bin's walls or below its floor: such a representative
+          // is a voting artefact, and keeping it would only block picks next to the walls.
+          const Eigen::Vector3d c = box.X_AB.translation();
+          if (std::abs(c.x()) > 0.5 * bin.inner_size.x() || std::abs(c.y()) > 0.5 * bin.inner_size.y() || c.z() < 0.0) continue;
+          env.boxes.push_back({box, BoxKind::kUncertain, static_cast<int>(i)});
         }
       }
     }

@@ -325,9 +325,13 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
         own_known = static_cast<int>(i);
       }
     }
+    const OrientedBox own_box = object_box_W(model, X_WO);
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       if (boxes[i].kind == BoxKind::kReliable && boxes[i].source == target) continue;
       if (static_cast<int>(i) == own_known) continue;
+      // An uncertain box centred inside the target's own box is the target seen again at a low
+      // peak, not another object: two solids cannot share that space.
+      if (boxes[i].kind == BoxKind::kUncertain && own_box.contains(boxes[i].box_W.X_AB.translation())) continue;
       check.boxes.push_back(&boxes[i]);
     }
 

@@ -34,6 +34,14 @@ TEST(BuildEnvironment, ConditionsSelectTheBoxes) {
   EXPECT_EQ(dp.boxes[3].source, 0);
 }
 
+TEST(BuildEnvironment, PossibleObjectsOutsideTheBinAreDropped) {
+  testing::Fig16 s;
+  s.possible[0].X_WO_representatives = {testing::at(0.05, 0.07, 0.04), testing::at(0.35, 0.0, 0.04),
+                                        testing::at(0.0, -0.30, 0.04), testing::at(0.0, 0.0, -0.10)};
+  const Environment dp = build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{});
+  EXPECT_EQ(count(dp, BoxKind::kUncertain), 1);  // beyond a wall (x, y) or under the floor: impossible
+}
+
 TEST(BuildEnvironment, BinBoxesEncloseTheInnerVolume) {
   const auto bin = bin_boxes(BinParams{});
   ASSERT_EQ(bin.size(), 5u);

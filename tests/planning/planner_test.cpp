@@ -293,8 +293,9 @@ TEST(PlanPickLift, ObstacleAboveTheApproachStartIsHitWhileLifting) {
   EXPECT_FALSE(plan.found);
   ASSERT_EQ(plan.rejected.size(), 1u);
   EXPECT_EQ(plan.rejected[0].part, "palm");
-  // Palm top (0.105 m behind G) meets the box bottom at 0.395: G at 0.29, s = 0.27 of 0.5.
-  EXPECT_NEAR(plan.rejected[0].at_fraction, 1.0 + 0.27 / 0.5, 1e-9);
+  // Palm top (0.095 m behind G with the default gripper) meets the box bottom at 0.395: G at 0.30,
+  // s = 0.28 of 0.5.
+  EXPECT_NEAR(plan.rejected[0].at_fraction, 1.0 + 0.28 / 0.5, 1e-9);
 }
 
 }  // namespace
