@@ -15,3 +15,5 @@ if(NOT BINPICK_CORE_ONLY)
   binpick_add_bench(render binpick::render binpick::core)
   binpick_add_bench(app binpick::app)
 endif()
+# OpenCV's PPF detector as the recognition peer; skipped when OpenCV is absent.
+add_subdirectory(peer)
