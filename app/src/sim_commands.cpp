@@ -6,6 +6,7 @@
 #include "binpick/render/range_finder.hpp"
 #include "binpick/sim/world.hpp"
 #include "json_util.hpp"
+#include "sim_sensor_view.hpp"
 
 #include <cstdio>
 #include <fstream>
@@ -19,20 +20,12 @@ int run_render_command(const RenderCommand& command) {
   Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
   sim::World world(scene, context.models);
   const sim::SettleReport settled = world.populate(drop_rng);
-  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
-  std::vector<int> mesh_of_model;
-  for (const auto& m : context.models) mesh_of_model.push_back(range_finder.add_mesh(m.mesh));
-  std::vector<RenderInstance> instances;
-  std::vector<int> instance_model;
-  for (const auto& s : world.ground_truth()) {
-    if (!s.in_bin) continue;
-    instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
-    instance_model.push_back(s.model);
-  }
-  const Camera camera = scene.make_camera();
-  const Frame frame = range_finder.render(instances, camera.X_WC);
-  const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
-  const auto visibility = range_finder.visibility(frame, instances, camera.X_WC);
+  const SensorView sensor(scene, context.models);
+  const Camera& camera = sensor.camera();
+  const WorldSnapshot view = sensor.snapshot(world);
+  const Frame frame = sensor.render(view);
+  const DepthImage depth = sensor.sense(frame, view, sensor_rng);
+  const auto truth = sensor.ground_truth(frame, view);
 
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
@@ -44,12 +37,11 @@ int run_render_command(const RenderCommand& command) {
   write_depth_colormap_png(depth, dir / "depth_color.png");
   write_depth_colormap_png(frame.depth, dir / "depth_ideal_color.png");
   Json gt = Json::array();
-  for (std::size_t i = 0; i < instances.size(); ++i) {
-    Json j = pose_to_json(instances[i].X_WO);
-    j["id"] = instances[i].label - 1;
-    j["model"] = instance_model[i];
-    j["visible_pixels"] = visibility[i].visible_pixels;
-    j["visible_fraction"] = visibility[i].fraction;
+  for (const auto& g : truth) {
+    Json j = pose_to_json(g.X_WO);
+    j["id"] = g.id;
+    j["model"] = g.model;
+    j["visible_fraction"] = g.visible_fraction;
     gt.push_back(j);
   }
   Json support = Json::array();
@@ -57,7 +49,7 @@ int run_render_command(const RenderCommand& command) {
   const Json gt_file{{"objects", gt}, {"support", support}, {"settled", settled.settled}, {"settle_time", settled.settle_time},
                      {"left_bin", settled.left_bin}};
   write_atomically(dir / "scene_gt.json", [&](std::ostream& os) { os << gt_file.dump(2) << '\n'; });
-  std::printf("%zu objects settled in %.2f s (simulated)%s; %zu of %d pixels have a return\n", instances.size(),
+  std::printf("%zu objects settled in %.2f s (simulated)%s; %zu of %d pixels have a return\n", truth.size(),
               settled.settle_time, settled.settled ? "" : " (not fully settled)", depth.valid_count(),
               depth.width * depth.height);
   std::printf("wrote %s/{depth.png, camera.json, label.png, cloud.ply, depth_color.png, depth_ideal_color.png, scene_gt.json}\n",

@@ -13,6 +13,7 @@
 #include "binpick/sim/world.hpp"
 #include "evaluation.hpp"
 #include "json_util.hpp"
+#include "sim_sensor_view.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -53,10 +54,8 @@ int run_paper_sim20_command(const PaperCommand& command) {
   const TrialContext context = load_context(scene);
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
-  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
-  std::vector<int> mesh_of_model;
-  for (const auto& m : context.models) mesh_of_model.push_back(range_finder.add_mesh(m.mesh));
-  const Camera camera = scene.make_camera();
+  const SensorView sensor(scene, context.models);
+  const Camera& camera = sensor.camera();
 
   std::vector<double> planes, features, votes, pct, correct, false_det, low_peaks, possible, covered, undetected, ms, recall;
   Json per_seed = Json::array();
@@ -65,23 +64,13 @@ int run_paper_sim20_command(const PaperCommand& command) {
     Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
     sim::World world(scene, context.models);
     (void)world.populate(drop_rng);
-    std::vector<RenderInstance> instances;
-    std::vector<int> instance_model;
-    for (const auto& s : world.ground_truth()) {
-      if (!s.in_bin) continue;
-      instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
-      instance_model.push_back(s.model);
-    }
-    const Frame frame = range_finder.render(instances, camera.X_WC);
-    const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
+    const WorldSnapshot view = sensor.snapshot(world);
+    const Frame frame = sensor.render(view);
+    const DepthImage depth = sensor.sense(frame, view, sensor_rng);
     const auto t0 = std::chrono::steady_clock::now();
     const auto rec = recognition::recognize(context.models, depth, camera, scene.recognition);
     const double elapsed = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    const auto visibility = range_finder.visibility(frame, instances, camera.X_WC);
-    std::vector<recognition::GroundTruthObject> gt;
-    for (std::size_t i = 0; i < instances.size(); ++i)
-      gt.push_back({instances[i].label - 1, instance_model[i], instances[i].X_WO, visibility[i].fraction});
-    const auto e = recognition::evaluate(context.models, rec, gt);
+    const auto e = recognition::evaluate(context.models, rec, sensor.ground_truth(frame, view));
     const auto& s = rec.stats;
     planes.push_back(s.planes);
     features.push_back(s.planes + s.cylinders);
@@ -95,7 +84,7 @@ int run_paper_sim20_command(const PaperCommand& command) {
     covered.push_back(e.undetected_covered);
     recall.push_back(e.recall_visible);
     ms.push_back(elapsed);
-    per_seed.push_back(Json{{"seed", seed}, {"objects", instances.size()}, {"stats", recognition_stats_to_json(s)},
+    per_seed.push_back(Json{{"seed", seed}, {"objects", view.instances.size()}, {"stats", recognition_stats_to_json(s)},
                             {"evaluation", evaluation_to_json_brief(e)}});
     if (k == 0) {
       write_hough_png(dir / "sim20_hough.png", rec.hough);

@@ -10,6 +10,7 @@
 #include "binpick/recognition/recognize.hpp"
 #include "binpick/render/range_finder.hpp"
 #include "binpick/sim/world.hpp"
+#include "sim_sensor_view.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -41,19 +42,15 @@ FirstFrame first_frame(const TrialContext& context) {
   Rng drop_rng = make_rng(scene.seed, 0, "drop"), sensor_rng = make_rng(scene.seed, 0, "sensor");
   sim::World world(scene, context.models);
   (void)world.populate(drop_rng);
-  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
-  std::vector<int> mesh_of_model;
-  for (const auto& m : context.models) mesh_of_model.push_back(range_finder.add_mesh(m.mesh));
+  const SensorView sensor(scene, context.models);
+  const Camera& camera = sensor.camera();
   FirstFrame f;
-  std::vector<RenderInstance> instances;
-  for (const auto& s : world.ground_truth()) {
-    if (!s.in_bin) continue;
-    instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
-    f.truth.push_back({s.id, planning::object_box_W(context.models[s.model], s.X_WO).X_AB.translation()});
-  }
-  const Camera camera = scene.make_camera();
-  const Frame frame = range_finder.render(instances, camera.X_WC);
-  const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
+  const WorldSnapshot view = sensor.snapshot(world);
+  for (std::size_t i = 0; i < view.instances.size(); ++i)
+    f.truth.push_back({view.instances[i].label - 1,
+                       planning::object_box_W(context.models[view.model[i]], view.instances[i].X_WO).X_AB.translation()});
+  const Frame frame = sensor.render(view);
+  const DepthImage depth = sensor.sense(frame, view, sensor_rng);
   f.rec = recognition::recognize(context.models, depth, camera, scene.recognition);
   f.order = planning::rank_highest_first(context.models, f.rec.detected);
   return f;

@@ -9,6 +9,7 @@
 #include "binpick/recognition/recognize.hpp"
 #include "binpick/render/range_finder.hpp"
 #include "binpick/sim/world.hpp"
+#include "sim_sensor_view.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -87,10 +88,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["left_bin_at_drop"] = populated.left_bin.size();
   record["settled"] = populated.settled;
 
-  RangeFinder range_finder(scene.camera.intrinsics, scene.bin);
-  std::vector<int> mesh_of_model;
-  for (const auto& model : context.models) mesh_of_model.push_back(range_finder.add_mesh(model.mesh));
-  const Camera camera = scene.make_camera();
+  const SensorView sensor(scene, context.models);
+  const Camera& camera = sensor.camera();
 
   Json picks = Json::array();
   Json pick_timings = Json::array();
@@ -106,17 +105,11 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
     // --- the simulator's side: render what the sensor would see
     const auto truth = world.ground_truth();
-    std::vector<RenderInstance> instances;
-    std::vector<std::pair<int, Pose>> known;
-    for (const auto& s : truth) {
-      if (!s.in_bin) continue;
-      instances.push_back({mesh_of_model[s.model], s.id + 1, s.X_WO});
-      known.emplace_back(s.model, s.X_WO);
-    }
+    const WorldSnapshot view = sensor.snapshot(world);
     Json t;
     auto ts = std::chrono::steady_clock::now();
-    const Frame frame = range_finder.render(instances, camera.X_WC);
-    const DepthImage depth = range_finder.sense(frame, instances, camera.X_WC, scene.sensor, sensor_rng);
+    const Frame frame = sensor.render(view);
+    const DepthImage depth = sensor.sense(frame, view, sensor_rng);
     t["render_ms"] = ms_since(ts);
 
     // --- recognition: the depth image and the camera, nothing else
@@ -127,7 +120,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     // --- planning: recognition's output (ground truth only in `known`)
     ts = std::chrono::steady_clock::now();
     const Environment env = planning::build_environment(context.models, rec.detected, rec.possible, condition, scene.bin,
-                                                        condition == Condition::kKnown ? known : std::vector<std::pair<int, Pose>>{});
+                                                        condition == Condition::kKnown ? view.known_objects() : std::vector<std::pair<int, Pose>>{});
     const PickPlan plan = planning::plan_pick(context.models, rec.detected, env, planning_params, robot);
     t["plan_ms"] = ms_since(ts);
 
@@ -147,11 +140,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     pick["recognition"] = stats_json(rec.stats);
     {
       // Judged afterwards against ground truth; nothing here reaches recognition or planning.
-      const auto visibility = range_finder.visibility(frame, instances, camera.X_WC);
-      std::vector<recognition::GroundTruthObject> gt;
-      for (std::size_t i = 0; i < instances.size(); ++i)
-        gt.push_back({instances[i].label - 1, known[i].first, instances[i].X_WO, visibility[i].fraction});
-      const auto e = recognition::evaluate(context.models, rec, gt);
+      const auto e = recognition::evaluate(context.models, rec, sensor.ground_truth(frame, view));
       pick["evaluation"] = Json{{"correct", e.correct}, {"false", e.false_detections}, {"visible", e.visible_objects},
                                 {"visible_correct", e.visible_correct}, {"undetected_covered", e.undetected_covered},
                                 {"undetected", e.undetected}};
