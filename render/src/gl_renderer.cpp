@@ -246,7 +246,7 @@ void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::ve
   glEnable(GL_SCISSOR_TEST);  // clears and fragments stay inside the region
   glScissor(r.x, r.y, r.width, r.height);
   // Depth-only passes (emitter, visibility) skip writing the label attachment.
-  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, read_label ? GL_COLOR_ATTACHMENT1 : GL_NONE};
+  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, static_cast<GLenum>(read_label ? GL_COLOR_ATTACHMENT1 : GL_NONE)};
   glDrawBuffers(2, buffers);
   const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
   glClearBufferfv(GL_COLOR, 0, zero);
