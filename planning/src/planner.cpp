@@ -24,6 +24,19 @@ constexpr double kMaxJointStep = 0.3;  // rad per sample
 
 const char* kPartNames[] = {"palm", "finger_-y", "finger_+y"};
 
+// Height above the bin rim at which the approach starts and the lift ends at the latest.
+constexpr double kEndClearance = 0.01;  // m
+
+double extreme_z(const OrientedBox& b, double sign) {
+  // Reach of the box along z: centre ± the projections of its half extents.
+  const Eigen::Matrix3d& R = b.X_AB.linear();
+  const double reach = std::abs(R(2, 0)) * b.half_extents.x() + std::abs(R(2, 1)) * b.half_extents.y() +
+                       std::abs(R(2, 2)) * b.half_extents.z();
+  return b.X_AB.translation().z() + sign * reach;
+}
+double lowest_z(const OrientedBox& b) { return extreme_z(b, -1.0); }
+double highest_z(const OrientedBox& b) { return extreme_z(b, 1.0); }
+
 struct Line {
   Pose X_WG;            // at the grasp
   Eigen::Vector3d z_W;  // approach direction: the gripper moves along +z
@@ -335,7 +348,14 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
       check.boxes.push_back(&boxes[i]);
     }
 
-    const std::vector<GraspCandidate> grasps = grasp_candidates(model, X_WO, use_arm);
+    // What the line's ends must clear: the bin rim. (Not every box's top: an obstacle hanging
+    // above the bin must be met by the line, not escaped by lengthening it.)
+    double clear_z = -std::numeric_limits<double>::infinity();
+    for (const EnvironmentBox* e : check.boxes)
+      if (e->kind == BoxKind::kBin) clear_z = std::max(clear_z, highest_z(e->box_W));
+    clear_z += kEndClearance;
+
+    const std::vector<GraspCandidate> grasps = grasp_candidates(model, X_WO, use_arm, params.approach_rotations, params.approach_rotation_step);
     if (grasps.empty()) {
       Rejection r;
       r.candidate = target;
@@ -348,7 +368,8 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
     }
     for (const GraspCandidate& g : grasps) {
       const std::string which = " (grasp " + std::to_string(g.grasp) + (g.symmetry >= 0 ? ", symmetry " + std::to_string(g.symmetry) : "") +
-                                (g.flipped ? ", flipped" : "") + ")";
+                                (g.flipped ? ", flipped" : "") +
+                                (g.approach_rotation != 0.0 ? ", approach turned " + std::to_string(static_cast<int>(std::lround(g.approach_rotation * 180.0 / M_PI))) + " deg" : "") + ")";
       if (g.jaw_opening > params.gripper.max_opening || g.jaw_opening <= 0) {
         Rejection r;
         r.candidate = target;
@@ -359,8 +380,15 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
         plan.rejected.push_back(r);
         continue;
       }
-      Line line{g.X_WG, g.X_WG.linear().col(2), params.approach_height, params.lift_height};
       const std::vector<OrientedBox> parts_G = gripper_boxes_G(params.gripper, g.jaw_opening);
+      Line line{g.X_WG, g.X_WG.linear().col(2), params.approach_height, params.lift_height};
+      // A tilted line rises slower: lengthen it until the gripper starts (and the lifted target
+      // ends) above the rim, so that nothing before the line's start or after its end is in the bin.
+      const double rise = std::max(-line.z_W.z(), 1e-3);
+      double gripper_low = std::numeric_limits<double>::infinity();
+      for (const OrientedBox& part : parts_G) gripper_low = std::min(gripper_low, lowest_z(part.transformed(g.X_WG)));
+      line.approach = std::max(line.approach, (clear_z - gripper_low) / rise);
+      line.lift = std::max({line.lift, line.approach, (clear_z - lowest_z(own_box)) / rise});
       if (auto r = check_gripper(line, parts_G, check)) {
         r->candidate = target;
         r->detail += which;

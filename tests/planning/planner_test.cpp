@@ -3,6 +3,7 @@
 #include "binpick/planning/planner.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/gripper.hpp"
 #include "planning_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -13,9 +14,11 @@ namespace {
 using testing::at;
 using testing::Fig16;
 
+// The paper's planner: the gripper only, one approach direction per grasp.
 PlanningParams gripper_only() {
   PlanningParams p;
   p.arm = false;
+  p.approach_rotations = 0;
   return p;
 }
 
@@ -155,6 +158,51 @@ TEST(PlanPick, TiltedJawAxisGivesTiltedApproachAndSteepOnesNone) {
   EXPECT_TRUE(grasp_candidates(m, steep, false).empty());
 }
 
+// A flat block under an overhanging box: the vertical line is blocked; the approach turned about
+// the jaw axis (here leaning in x) passes beside it. Turning never tilts the jaw axis itself.
+TEST(PlanPick, TurnedApproachPassesAnOverhangAndStartsAboveTheRim) {
+  const std::vector<ObjectModel> models{testing::block_model()};
+  DetectedObject o;
+  o.X_WO = at(0.0, 0.0, 0.02);
+  const BinParams bin;  // 0.40 x 0.30 x 0.20
+  Environment env = build_environment(models, {o}, {}, Condition::kDetected, bin);
+  EnvironmentBox overhang;
+  overhang.box_W.X_AB = at(0.0, 0.0, 0.15);
+  overhang.box_W.half_extents = Eigen::Vector3d(0.03, 0.05, 0.01);
+  overhang.kind = BoxKind::kReliable;
+  overhang.source = 7;
+  env.boxes.push_back(overhang);
+  PlanningParams p = gripper_only();
+  const PickPlan straight = plan_pick(models, {o}, env, p, nullptr);
+  EXPECT_FALSE(straight.found);
+  ASSERT_EQ(straight.rejected.size(), 1u);
+  EXPECT_EQ(straight.rejected[0].hit_source, 7);
+
+  p.approach_rotations = 2;
+  p.approach_rotation_step = 0.349;
+  const PickPlan turned = plan_pick(models, {o}, env, p, nullptr);
+  ASSERT_TRUE(turned.found);
+  EXPECT_EQ(turned.rejected.size(), 3u);  // 0 and ±20° hit the overhang
+  for (const Rejection& r : turned.rejected) EXPECT_EQ(r.hit_source, 7) << r.detail;
+  const Eigen::Matrix3d R = turned.X_WG_grasp.linear();
+  EXPECT_NEAR(std::acos(-R.col(2).z()), 0.698, 1e-9);
+  EXPECT_NEAR(std::abs(R.col(1).y()), 1.0, 1e-12);  // the jaw axis is still the block's y
+  // At 40° a 0.25 m line would start with the fingertips below the rim: it is lengthened.
+  double low = std::numeric_limits<double>::infinity();
+  for (const OrientedBox& b : gripper_boxes_G(p.gripper, models[0].grasps[0].jaw_opening)) {
+    const OrientedBox w = b.transformed(turned.approach.front().X_WG);
+    for (int c = 0; c < 8; ++c) {
+      const Eigen::Vector3d corner((c & 1 ? 1 : -1) * w.half_extents.x(), (c & 2 ? 1 : -1) * w.half_extents.y(),
+                                   (c & 4 ? 1 : -1) * w.half_extents.z());
+      low = std::min(low, (w.X_AB * corner).z());
+    }
+  }
+  EXPECT_NEAR(low, bin.inner_size.z() + 0.01, 1e-6);
+  const double approach = (turned.approach.front().X_WG.translation() - turned.X_WG_grasp.translation()).norm();
+  EXPECT_GT(approach, p.approach_height);
+  EXPECT_GE((turned.lift.back().X_WG.translation() - turned.X_WG_grasp.translation()).norm(), approach - 1e-9);
+}
+
 TEST(PlanPick, RankerIsPluggableAndChecked) {
   Fig16 s;
   const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
@@ -238,6 +286,7 @@ TEST_F(PlanPickArm, UnreachableBinIsNoSafePickWithNoIkReasons) {
   const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{});
   PlanningParams p;
   p.X_WRobotBase = at(3.0, 0.0, 0.0);
+  p.approach_rotations = 0;
   const PickPlan plan = plan_pick(s.models, s.detected, env, p, arm_);
   EXPECT_FALSE(plan.found);
   ASSERT_EQ(plan.rejected.size(), 4u);  // 2 candidates x 2 wrist turns
@@ -287,6 +336,7 @@ TEST(PlanPickLift, ObstacleAboveTheApproachStartIsHitWhileLifting) {
   env.boxes.push_back(high);
   PlanningParams p;
   p.arm = false;
+  p.approach_rotations = 0;  // one line, so that the box cannot be avoided by leaning
   EXPECT_TRUE(plan_pick(s.models, only, env, p, nullptr).found);
   p.lift_height = 0.50;
   const PickPlan plan = plan_pick(s.models, only, env, p, nullptr);

@@ -29,19 +29,26 @@ struct GraspCandidate {
   int symmetry = -1;   ///< index into ObjectModel::symmetries (-1 = none)
   bool flipped = false;  ///< y_G along -jaw axis (x_G flipped too): the same gripper, wrist turned by pi
   double tilt = 0.0;   ///< rad between z_G and straight down
+  double approach_rotation = 0.0;  ///< rad about the jaw axis away from the most vertical approach
 };
 
 /// Gripper poses for every grasp point of the model (and its symmetric images), the approach
-/// direction about the jaw axis closest to straight down (or the model's approach_O), sorted by
-/// tilt. Grasps tilted more than 60° from vertical are left out. With `flips` each grasp also
-/// appears with the jaw axis reversed (matters for the arm's wrist, not for the gripper's shape).
-std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pose& X_WO, bool flips);
+/// direction about the jaw axis closest to straight down (or the model's approach_O, which is
+/// kept exactly), and that direction turned about the jaw axis by ±k·rotation_step for
+/// k = 1..rotations; sorted by tilt (stable, so the most vertical comes first). Approaches tilted
+/// more than 60° from vertical are left out. With `flips` each grasp also appears with the jaw axis
+/// reversed (matters for the arm's wrist, not for the gripper's shape).
+std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pose& X_WO, bool flips, int rotations = 0,
+                                             double rotation_step = 0.0);
 
 /// Plans a pick: for each candidate in ranked order and each grasp candidate, checks the gripper
-/// (palm + fingers at the grasp's jaw opening) swept from approach_height above the grasp down to
-/// it and up by lift_height, then (robot non-null and params.arm) IK at every sample_step along the
+/// (palm + fingers at the grasp's jaw opening) swept from the approach start down to the grasp and
+/// back up to the lift end, then (robot non-null and params.arm) IK at every sample_step along the
 /// line seeded from the previous sample and the link shapes there, against every environment box
 /// except the target's own (reliable box, and in kKnown the known box containing its centre).
+/// The approach starts approach_height above the grasp, or further up the line if the gripper would
+/// not yet be 1 cm above the bin rim (the highest kBin box) there; the lift ends lift_height up, or
+/// later if the target would not yet be 1 cm above the rim, and never below the approach start.
 /// Boxes are inflated by params.box_inflation. The robot base is at params.X_WRobotBase.
 /// found=false (with every rejection) when no candidate passes, also for zero candidates.
 /// Throws InputError on a detected model index out of range or params out of range.
