@@ -199,6 +199,14 @@ int run_paper_experiment_command(const PaperCommand& command) {
   std::vector<std::string> failed;
   if (highest < 0 || dp.first_candidate != highest) failed.push_back("the first candidate tried is not the highest detected object");
   if (dp.first_truth != 0) failed.push_back("the first candidate is " + paper_name(dp.first_truth) + ", not object 1");
+  // The paper's object 3 is hidden: recognition must not find it (within 2 cm of its centre).
+  for (std::size_t i = 0; i < frame.rec.detected.size(); ++i) {
+    const auto t = truth_of_detected(context, frame, static_cast<int>(i));
+    if (t.first == 2 && t.second < 0.02) {
+      failed.push_back("object 3 is detected (detected " + std::to_string(i) + "), not only a possible object");
+      break;
+    }
+  }
   if (!dp.first_rejected_possible) failed.push_back("the first candidate was not rejected because of a possible object");
   else if (dp.possible_truth != 2) failed.push_back("the possible box that rejected it lies on " + paper_name(dp.possible_truth) + ", not object 3");
   if (dp.pick.value("target_actual", -1) != 1) failed.push_back("the object grasped is " + paper_name(dp.pick.value("target_actual", -1)) + ", not object 2");
