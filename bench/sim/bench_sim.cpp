@@ -1,5 +1,5 @@
-// Physics benchmarks: drop-and-settle of 20 and 50 casting-like parts, the paper-sim layout, and
-// one pick execution (sweep + lift + resettle) on a settled pile of 20.
+// Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts, the paper-sim layout,
+// and one pick execution (sweep + lift + resettle) on a settled pile of 20.
 #include "binpick/core/model_io.hpp"
 #include "binpick/sim/world.hpp"
 
@@ -7,6 +7,8 @@
 
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>
+
+#include <algorithm>
 
 namespace {
 
@@ -18,7 +20,7 @@ void BM_HeapDropAndSettle(benchmark::State& state) {
   const Scene scene = sim_test::make_scene(n);
   const ObjectModel casting = sim_test::make_casting_model();
   std::uint64_t trial = 0;
-  double sim_time = 0, steps = 0, settled = 0;
+  double sim_time = 0, steps = 0, settled = 0, moving = 0, pen = 0, pairs = 0, verts = 0;
   for (auto _ : state) {
     sim::World world(scene, {casting});
     Rng rng = make_rng(1, trial++, "drop");
@@ -26,15 +28,26 @@ void BM_HeapDropAndSettle(benchmark::State& state) {
     sim_time += r.settle_time;
     steps += r.steps;
     settled += r.settled ? 1 : 0;
+    moving += static_cast<double>(r.still_moving.size());
+    // Where the time goes and whether the heap is physical: contacts and interpenetration at rest.
+    const sim::ContactStats stats = world.contact_stats();
+    pen = std::max(pen, stats.max_penetration);
+    pairs += stats.object_pairs;
+    verts = world.hull_vertex_count(0);
     benchmark::DoNotOptimize(world.ground_truth());
   }
   const double iters = static_cast<double>(state.iterations());
   state.counters["sim_s"] = sim_time / iters;
   state.counters["steps"] = steps / iters;
   state.counters["settled_frac"] = settled / iters;
+  state.counters["still_moving"] = moving / iters;
+  state.counters["max_pen_mm"] = 1000.0 * pen;
+  state.counters["obj_pairs"] = pairs / iters;
+  state.counters["hull_verts"] = verts;
 }
 BENCHMARK(BM_HeapDropAndSettle)->Arg(20)->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeapDropAndSettle)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeapDropAndSettle)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 /// The project's casting model (models/casting), when it loads.
 void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {

@@ -292,9 +292,18 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
   }
   if (root["bin"].IsDefined()) {
     const YAML::Node b = root["bin"];
-    p.check_keys(b, "bin", {"inner_size", "wall_thickness"});
+    p.check_keys(b, "bin", {"inner_size", "wall_thickness", "mesh", "scale", "pose"});
     scene.bin.inner_size = p.vec3(b, "bin", "inner_size", scene.bin.inner_size, 0.01, 10.0);
     scene.bin.wall_thickness = p.number(b, "bin", "wall_thickness", scene.bin.wall_thickness, 0.001, 1.0);
+    if (b["mesh"].IsDefined()) {
+      scene.bin.mesh = p.file(b, "bin", "mesh");
+      scene.bin.mesh_scale = p.number(b, "bin", "scale", scene.bin.mesh_scale, 1e-6, 1000.0);
+      if (b["pose"].IsDefined()) scene.bin.X_WB = parse_pose(p, b["pose"], "bin.pose");
+    } else {
+      for (const char* key : {"scale", "pose"}) {
+        if (b[key].IsDefined()) p.fail(b[key], std::string("bin.") + key, "only valid with bin.mesh (a mesh bin)");
+      }
+    }
   }
   const YAML::Node objects = root["objects"];
   if (!objects.IsDefined()) p.fail(root, "objects", "missing (expected a list of {model, count})");

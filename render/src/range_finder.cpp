@@ -17,6 +17,8 @@ using render_detail::GlRenderer;
 using render_detail::RawPass;
 
 TriangleMesh make_bin_mesh(const BinParams& bin) {
+  // A mesh bin is drawn as the physics sees it: the scene's mesh, scaled, at X_WB.
+  if (!bin.mesh.empty()) return load_mesh(bin.mesh, bin.mesh_scale).transformed(bin.X_WB);
   const Eigen::Vector3d s = bin.inner_size;
   const double t = bin.wall_thickness;
   require_input(s.allFinite() && (s.array() > 0.0).all(), "bin.inner_size: expected three positive sizes (m)");

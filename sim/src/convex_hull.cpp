@@ -40,6 +40,31 @@ TriangleMesh convex_hull(const std::vector<Eigen::Vector3d>& points, double shri
   return hull;
 }
 
+TriangleMesh margin_hull(const std::vector<Eigen::Vector3d>& points, double margin) {
+  TriangleMesh shrunk = margin > 0.0 ? convex_hull(points, margin) : TriangleMesh{};
+  if (shrunk.empty()) return convex_hull(points);
+  // Weld within a quarter margin: a split vertex's copies lie about margin * (angle between the
+  // split faces) apart, true neighbours at least an edge length.
+  const double weld = 0.25 * margin;
+  std::vector<Eigen::Vector3d> sums;
+  std::vector<int> counts;
+  for (const auto& p : shrunk.vertices) {
+    std::size_t k = 0;
+    while (k < sums.size() && (sums[k] / counts[k] - p).norm() > weld) ++k;
+    if (k == sums.size()) {
+      sums.push_back(Eigen::Vector3d::Zero());
+      counts.push_back(0);
+    }
+    sums[k] += p;
+    counts[k] += 1;
+  }
+  if (sums.size() == shrunk.vertices.size()) return shrunk;
+  std::vector<Eigen::Vector3d> welded;
+  for (std::size_t k = 0; k < sums.size(); ++k) welded.push_back(sums[k] / counts[k]);
+  TriangleMesh out = convex_hull(welded);
+  return out.empty() ? shrunk : out;
+}
+
 MassProperties mass_properties(const TriangleMesh& mesh) {
   // Signed tetrahedra from a reference point (the first vertex, for numerical range): volume,
   // first and second moments; the covariance formula for a tetrahedron with one vertex at the

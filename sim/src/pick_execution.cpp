@@ -100,6 +100,9 @@ struct Probe {
       half = box_W.half_extents;
       shape = std::make_unique<btBoxShape>(to_bt(half));
       shape->setMargin(static_cast<btScalar>(std::min(0.0005, 0.5 * half.minCoeff())));
+      // Polyhedral, and the sweep runs with the separating-axis test on: GJK's normal alone
+      // misses a face lying exactly parallel under a fingertip until the finger is centimetres deep.
+      shape->initializePolyhedralFeatures();
       object.setCollisionShape(shape.get());
     }
     object.setWorldTransform(to_bt(box_W.X_AB));
@@ -207,6 +210,7 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
   std::size_t hit_sample = samples.size();
   Hit hit;
   const std::size_t sweep_end = target >= 0 ? samples.size() : grasp_sample + 1;
+  w.world.getDispatchInfo().m_enableSatConvex = true;
   for (std::size_t i = 0; i < sweep_end; ++i) {
     hit = test_sample(samples[i]);
     if (hit.what != nullptr) {
@@ -214,6 +218,7 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
       break;
     }
   }
+  w.world.getDispatchInfo().m_enableSatConvex = false;
 
   std::ostringstream detail;
   if (hit_sample < samples.size()) {

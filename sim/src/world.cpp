@@ -1,6 +1,7 @@
 #include "binpick/sim/world.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/mesh.hpp"
 #include "binpick/sim/convex_hull.hpp"
 #include "binpick/sim/decomposition.hpp"
 #include "bullet_conversions.hpp"
@@ -119,15 +120,17 @@ ModelShape build_shape(const ObjectModel& model, const DropParams& drop) {
       points_B.push_back(shape.X_BO * p);
       shape.bounding_radius = std::max(shape.bounding_radius, points_B.back().norm());
     }
-    // Shrink by the margin so that hull + margin = the true surface.
-    TriangleMesh shrunk = convex_hull(points_B, drop.margin);
-    if (shrunk.empty()) shrunk = convex_hull(points_B);
+    // Shrink by the margin so that hull + margin = the true surface. In the object frame: the
+    // model's faces are usually axis-aligned there, so float round-off does not split vertices.
+    TriangleMesh shrunk = margin_hull(part.vertices, drop.margin);
     auto child = std::make_unique<btConvexHullShape>();
-    for (const auto& p : shrunk.vertices) child->addPoint(to_bt(p), false);
-    child->recalcLocalAabb();
+    for (const auto& p : shrunk.vertices) child->addPoint(to_bt(shape.X_BO * p), false);
     // Polyhedral features: face-clipping contact manifolds, steadier resting contacts than GJK alone.
     child->initializePolyhedralFeatures();
+    // Margin before the cached local box: a box cached with Bullet's default 4 cm margin makes
+    // every body's box overlap every other's in a bin and runs GJK on all those pairs.
     child->setMargin(static_cast<btScalar>(drop.margin));
+    child->recalcLocalAabb();
     shape.compound->addChildShape(btTransform::getIdentity(), child.get());
     shape.children.push_back(std::move(child));
   }
@@ -149,15 +152,51 @@ World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : s
   btContactSolverInfo& info = world.getSolverInfo();
   // Fixed iteration count and no order randomisation: the solve is a pure function of the state.
   info.m_solverMode &= ~SOLVER_RANDMIZE_ORDER;
-  info.m_numIterations = 10;
+  // 20 iterations: with 10 a pile of 50 never converges (millimetre interpenetrations whose
+  // correction keeps the pile rocking past any settle window).
+  info.m_numIterations = 20;
   // Split impulse keeps deep-penetration recovery out of the velocities. (A threshold of 0, i.e.
   // split impulse for every contact, makes resting boxes rock in a limit cycle: kept at Bullet's.)
   info.m_splitImpulse = 1;
+  // Half a millimetre of contact slop: penetration below it is not pushed out, so resting
+  // contacts stop feeding correction velocity into the pile (the jitter that kept large piles
+  // from settling); bounded and reported by contact_stats().
+  info.m_linearSlop = static_cast<btScalar>(0.0005);
   // Two friction directions per contact: one direction lets resting bodies slide sideways slowly.
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
+  // Contact and friction rows interleaved: friction sees this iteration's normal impulses, which
+  // settles heaps sooner than solving all friction after all contacts.
+  info.m_solverMode |= SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS;
 
 
-  // Static bin: inner faces exactly where BinParams puts them; the floor is thicker than the
+  const auto add_static = [&](std::unique_ptr<btCollisionShape> shape, const Pose& X_WS) {
+    auto object = std::make_unique<btCollisionObject>();
+    object->setCollisionShape(shape.get());
+    object->setWorldTransform(to_bt(X_WS));
+    object->setFriction(static_cast<btScalar>(scene.drop.friction));
+    object->setRestitution(static_cast<btScalar>(scene.drop.restitution));
+    object->setUserIndex(static_cast<int>(bin_objects.size()));
+    object->setUserIndex2(kKindBin);
+    world.addCollisionObject(object.get(), kGroupBin, kGroupObject | kGroupGripper);
+    bin_shapes.push_back(std::move(shape));
+    bin_objects.push_back(std::move(object));
+  };
+  if (!scene.bin.mesh.empty()) {
+    // Mesh bin: one static BVH triangle mesh (concave, which only static bodies may be).
+    const TriangleMesh mesh = load_mesh(scene.bin.mesh, scene.bin.mesh_scale);
+    require_input(!mesh.triangles.empty(), scene_label(scene) + ": key 'bin.mesh' = " + scene.bin.mesh.string() + ": expected a mesh with triangles");
+    require_input(is_valid_pose(scene.bin.X_WB), scene_label(scene) + ": key 'bin.pose' = " + binpick::to_string(scene.bin.X_WB) + ": expected a finite rigid pose");
+    bin_triangles = std::make_unique<btTriangleMesh>();
+    for (const auto& tri : mesh.triangles) {
+      bin_triangles->addTriangle(to_bt(mesh.vertices[static_cast<std::size_t>(tri.x())]), to_bt(mesh.vertices[static_cast<std::size_t>(tri.y())]),
+                                 to_bt(mesh.vertices[static_cast<std::size_t>(tri.z())]), true);
+    }
+    auto shape = std::make_unique<btBvhTriangleMeshShape>(bin_triangles.get(), true, true);
+    shape->setMargin(static_cast<btScalar>(scene.drop.margin));
+    add_static(std::move(shape), scene.bin.X_WB);
+    return;
+  }
+  // Static box bin: inner faces exactly where BinParams puts them; the floor is thicker than the
   // wall below z = 0 (invisible) so fast drops cannot tunnel through it.
   const Eigen::Vector3d in = scene.bin.inner_size;
   const double t = scene.bin.wall_thickness;
@@ -165,18 +204,9 @@ World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : s
   const auto add_box = [&](const Eigen::Vector3d& half, const Eigen::Vector3d& center) {
     auto box = std::make_unique<btBoxShape>(to_bt(half));
     box->setMargin(static_cast<btScalar>(std::min(scene.drop.margin, 0.5 * half.minCoeff())));
-    auto object = std::make_unique<btCollisionObject>();
-    object->setCollisionShape(box.get());
     Pose X = Pose::Identity();
     X.translation() = center;
-    object->setWorldTransform(to_bt(X));
-    object->setFriction(static_cast<btScalar>(scene.drop.friction));
-    object->setRestitution(static_cast<btScalar>(scene.drop.restitution));
-    object->setUserIndex(static_cast<int>(bin_objects.size()));
-    object->setUserIndex2(kKindBin);
-    world.addCollisionObject(object.get(), kGroupBin, kGroupObject | kGroupGripper);
-    bin_shapes.push_back(std::move(box));
-    bin_objects.push_back(std::move(object));
+    add_static(std::move(box), X);
   };
   const double wall_half_h = 0.5 * (in.z() + floor_t);
   const double wall_cz = 0.5 * (in.z() - floor_t);
@@ -314,6 +344,17 @@ SettleReport World::Impl::settle() {
     for (std::size_t i = 0; i < bodies.size() && all_quiet; ++i) {
       if (bodies[i].rigid && moved(i, window_start)) all_quiet = false;
     }
+    if (spdlog::should_log(spdlog::level::trace)) {
+      // Where a slow settle spends its windows: how many bodies still move, how deep contacts are.
+      int moving = 0;
+      for (std::size_t i = 0; i < bodies.size(); ++i) moving += bodies[i].rigid && moved(i, window_start) ? 1 : 0;
+      double depth = 0.0;
+      for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+        const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+        for (int c = 0; c < manifold->getNumContacts(); ++c) depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
+      }
+      spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the window, deepest contact {:.2f} mm", time, moving, 1000.0 * depth);
+    }
     if (all_quiet) {
       report.settled = true;
       break;
@@ -404,6 +445,41 @@ std::vector<std::pair<int, int>> World::support_graph() const {
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
   return pairs;
+}
+
+ContactStats World::contact_stats() const {
+  ContactStats stats;
+  stats.broadphase_pairs = impl_->broadphase.getOverlappingPairCache()->getNumOverlappingPairs();
+  btDispatcher& dispatcher = impl_->dispatcher;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
+    if (manifold->getNumContacts() == 0) continue;
+    const int kind0 = manifold->getBody0()->getUserIndex2();
+    const int kind1 = manifold->getBody1()->getUserIndex2();
+    const bool objects = kind0 == kKindObject && kind1 == kKindObject;
+    const bool bin = (kind0 == kKindBin && kind1 == kKindObject) || (kind0 == kKindObject && kind1 == kKindBin);
+    if (!objects && !bin) continue;
+    (objects ? stats.object_pairs : stats.bin_pairs) += 1;
+    for (int c = 0; c < manifold->getNumContacts(); ++c) {
+      ++stats.contact_points;
+      // Distances are between the margin-inflated shapes, i.e. the true surfaces.
+      const double depth = -static_cast<double>(manifold->getContactPoint(c).getDistance());
+      double& worst = objects ? stats.max_penetration : stats.max_bin_penetration;
+      worst = std::max(worst, depth);
+    }
+  }
+  for (const auto& b : impl_->bodies) {
+    if (b.rigid && b.rigid->isActive()) ++stats.awake_bodies;
+  }
+  return stats;
+}
+
+int World::hull_vertex_count(int model) const {
+  require_input(model >= 0 && static_cast<std::size_t>(model) < impl_->shapes.size(),
+                "hull_vertex_count: model = " + std::to_string(model) + ": expected an index below " + std::to_string(impl_->shapes.size()));
+  int count = 0;
+  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) count += child->getNumPoints();
+  return count;
 }
 
 std::vector<int> World::in_bin() const {

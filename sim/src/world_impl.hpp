@@ -54,7 +54,8 @@ struct World::Impl {
   btSequentialImpulseConstraintSolver solver;
   btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
 
-  std::vector<std::unique_ptr<btBoxShape>> bin_shapes;
+  std::unique_ptr<btTriangleMesh> bin_triangles;  ///< a mesh bin's triangles (before the shape using them)
+  std::vector<std::unique_ptr<btCollisionShape>> bin_shapes;
   std::vector<std::unique_ptr<btCollisionObject>> bin_objects;
   std::vector<Body> bodies;  ///< index = object id
 

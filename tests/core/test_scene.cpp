@@ -97,6 +97,16 @@ TEST(SceneTest, MissingModelFileNamesResolvedPath) {
   }
 }
 
+TEST(SceneTest, BinScaleWithoutMeshIsRejected) {
+  const std::string path = kDir + "bad/bin_scale_without_mesh.yaml";
+  try {
+    (void)load_scene(path);
+    FAIL() << path << " loaded without error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), path + ":3: key 'bin.scale': only valid with bin.mesh (a mesh bin)");
+  }
+}
+
 TEST(SceneTest, MissingSceneFile) {
   EXPECT_THROW((void)load_scene(kDir + "nope.yaml"), InputError);
 }

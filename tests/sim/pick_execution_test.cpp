@@ -54,15 +54,18 @@ TEST_F(PickExecution, FingerHitsTheNeighbourBesideTheTarget) {
   const int neighbour = world->add_object(0, pose_from_xyz_rpy({0, 0.055, 0.0155}, {0, 0, 0}));
   ASSERT_TRUE(world->settle().settled);
   const Eigen::Vector3d before = centre(neighbour);
+  const double start = centre(target).z() + 0.25;
   const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.06), gripper);
   EXPECT_EQ(out.kind, PickOutcome::kCollision) << out.detail;
   EXPECT_EQ(out.hit_object, neighbour);
   EXPECT_FALSE(out.hit_bin);
   EXPECT_EQ(out.hit_part, "finger");
   EXPECT_EQ(out.grasped, -1);
-  // The fingertip (5 mm past the grasp centre) meets the neighbour's top (z = 31 mm) when the
-  // grasp centre is at z = 36 mm: fraction (265 - 36) / 250 = 0.916.
-  EXPECT_NEAR(out.at_fraction, 0.916, 0.012);
+  // The fingertip (5 mm past the grasp centre) meets the neighbour's top (its centre + 15 mm,
+  // ~30 mm once settled) when the grasp centre is 5 mm above it; the approach starts 25 cm above
+  // the target's centre. Within 1.5 samples (2 mm each, 0.008 of the path).
+  const double top = before.z() + 0.015;
+  EXPECT_NEAR(out.at_fraction, (start - (top + 0.005)) / 0.25, 0.012);
   EXPECT_GT(out.penetration, 0.0);
   // Both objects stay in the bin; the neighbour was pushed a little at most.
   EXPECT_EQ(world->in_bin(), (std::vector<int>{target, neighbour}));

@@ -146,6 +146,50 @@ TEST(World, HeapSettlesInsideTheBin) {
   EXPECT_GE(inside, 18);
 }
 
+TEST(World, HeapRestsOnItselfWithoutInterpenetrating) {
+  World w(make_scene(20), {make_casting_model()});
+  Rng rng = make_rng(1, 0, "drop");
+  const SettleReport r = w.populate(rng);
+  ASSERT_TRUE(r.settled);
+  // A heap, not a layer: some objects rest on others.
+  EXPECT_GE(w.support_graph().size(), 3u);
+  // Resting contacts sink at most the solver's slop (0.5 mm) plus a little.
+  const ContactStats stats = w.contact_stats();
+  EXPECT_GT(stats.object_pairs, 0);
+  EXPECT_LT(stats.max_penetration, 0.0015);
+  EXPECT_LT(stats.max_bin_penetration, 0.0015);
+  EXPECT_EQ(w.hull_vertex_count(0), 40 + 8 + 8);  // the shrink welds split vertices back
+}
+
+TEST(World, FiftyCastingsSettleWithinMaxTime) {
+  const Scene scene = make_scene(50);
+  World w(scene, {make_casting_model()});
+  Rng rng = make_rng(1, 0, "drop");
+  const SettleReport r = w.populate(rng);
+  EXPECT_TRUE(r.settled);
+  EXPECT_TRUE(r.still_moving.empty());
+  EXPECT_LE(r.settle_time, scene.drop.max_time + 1.0);  // + the waves' fall before the final settle
+  EXPECT_EQ(w.in_bin().size() + r.left_bin.size(), 50u);
+  EXPECT_LT(w.contact_stats().max_penetration, 0.003);
+}
+
+TEST(World, HundredObjectsDropInWavesAndSettleOrReportTheMoving) {
+  Scene scene = make_scene(100);
+  scene.drop.max_time = 2.0;  // short: either settled or the movers are reported
+  World w(scene, {make_box_model({0.02, 0.015, 0.01}, 0.05)});
+  Rng rng = make_rng(1, 0, "drop");
+  const SettleReport r = w.populate(rng);
+  EXPECT_EQ(r.overflow, 0);
+  EXPECT_EQ(w.in_bin().size() + r.left_bin.size(), 100u);
+  EXPECT_EQ(r.settled, r.still_moving.empty());
+  for (int id : r.still_moving) {
+    EXPECT_GE(id, 0);
+    EXPECT_LT(id, 100);
+  }
+  const double top = w.ground_truth()[99].X_WO.translation().z();
+  EXPECT_LT(top, scene.bin.inner_size.z());  // the last wave landed in the bin
+}
+
 TEST(World, SingleBoxSettlesOnTheFloor) {
   World w(make_scene(1, LayoutKind::kExplicit), {make_box_model()});
   const int id = w.add_object(0, pose_from_xyz_rpy({0.02, 0.01, 0.1}, {0, 0, 0.3}));

@@ -17,6 +17,11 @@ namespace binpick {
 struct BinParams {
   Eigen::Vector3d inner_size{0.40, 0.30, 0.20};  ///< x, y, height (m); floor centre = world origin
   double wall_thickness = 0.01;
+  /// Optional static triangle-mesh bin (resolved relative to the scene file); empty = the box bin
+  /// above. inner_size still bounds the drop region and the "left the bin" test.
+  std::filesystem::path mesh;
+  double mesh_scale = 1.0;        ///< mesh units to metres (0.001 for a file in mm)
+  Pose X_WB = Pose::Identity();   ///< pose of the mesh's frame in the world
 };
 
 struct ObjectSpec {
@@ -36,12 +41,12 @@ struct DropParams {
   LayoutKind layout = LayoutKind::kHeap;
   std::vector<PlacedObject> placed;   ///< for kExplicit
   double drop_height = 0.25;          ///< lowest spawn height above the floor (m)
-  int wave_size = 10;                 ///< objects spawned per wave
+  int wave_size = 25;                 ///< objects spawned per wave
   double time_step = 1.0 / 240.0;     ///< s, fixed
-  double settle_linear = 0.002;       ///< m/s, all bodies slower than this ...
-  double settle_angular = 0.05;       ///< rad/s ...
+  double settle_linear = 0.005;       ///< m/s, all bodies slower than this ...
+  double settle_angular = 0.1;        ///< rad/s ...
   double settle_window = 0.25;        ///< ... for this long (s)
-  double max_time = 6.0;              ///< s of simulated time at most
+  double max_time = 10.0;             ///< s of simulated time at most
   double friction = 0.6;
   double restitution = 0.05;
   double margin = 0.001;              ///< collision margin (m)

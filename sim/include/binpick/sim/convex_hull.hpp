@@ -15,6 +15,11 @@ namespace binpick::sim {
 /// (flat, collinear, < 4 points) input.
 TriangleMesh convex_hull(const std::vector<Eigen::Vector3d>& points, double shrink = 0.0);
 
+/// The hull of `points` shrunk by `margin` (so hull + margin = the true surface) as the few
+/// vertices a physics hull needs: vertices the float shrink split apart (faces that were coplanar
+/// only up to round-off) are welded back. Falls back to the unshrunk hull when shrinking fails.
+TriangleMesh margin_hull(const std::vector<Eigen::Vector3d>& points, double margin);
+
 /// Volume, centre of mass and inertia (about the centre of mass, unit density) of a closed,
 /// outward-oriented mesh, in the mesh's frame.
 struct MassProperties {

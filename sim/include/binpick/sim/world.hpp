@@ -48,6 +48,18 @@ struct PickOutcome {
 };
 const char* to_string(PickOutcome::Kind kind);
 
+/// Contacts in the world now (for tests and benchmarks: how deep bodies interpenetrate, how much
+/// collision work a step has).
+struct ContactStats {
+  int broadphase_pairs = 0;      ///< pairs the broadphase hands to the narrow phase (its fattened boxes overlap)
+  int object_pairs = 0;          ///< object-object pairs with at least one contact point
+  int bin_pairs = 0;             ///< object-bin pairs with at least one contact point
+  int contact_points = 0;
+  double max_penetration = 0.0;  ///< deepest interpenetration of two objects (m, >= 0)
+  double max_bin_penetration = 0.0;  ///< deepest interpenetration of an object and the bin (m, >= 0)
+  int awake_bodies = 0;          ///< bodies Bullet still simulates (not asleep)
+};
+
 /// How execute_pick samples and reacts.
 struct ExecutionParams {
   double max_step = 0.002;       ///< m between collision samples along the line
@@ -85,6 +97,10 @@ class World {
   [[nodiscard]] std::vector<ObjectState> ground_truth() const;
   /// (upper, lower) pairs of objects in contact, upper resting on lower; sorted, unique.
   [[nodiscard]] std::vector<std::pair<int, int>> support_graph() const;
+  /// Contact counts and the deepest interpenetration in the current state.
+  [[nodiscard]] ContactStats contact_stats() const;
+  /// Vertices of the collision hulls of model `model` (all its convex parts).
+  [[nodiscard]] int hull_vertex_count(int model) const;
   /// Ids of objects still in the bin, ascending.
   [[nodiscard]] std::vector<int> in_bin() const;
 
