@@ -2,6 +2,7 @@
 // Usage: binpick_generate_models [MODELS_DIR]   (default: the models/ folder of the source tree)
 #include "binpick/core/error.hpp"
 #include "binpick/core/model_io.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -1,6 +1,9 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+set(BINPICK_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/test_paths.hpp @ONLY)
+
 # One test program per module folder: tests/<module>/*.cpp (the files mirror the module's sources).
 function(binpick_add_test_suite module)
   file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
@@ -9,9 +12,8 @@ function(binpick_add_test_suite module)
   endif()
   add_executable(binpick_${module}_tests ${_srcs})
   target_link_libraries(binpick_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
-  target_compile_definitions(binpick_${module}_tests PRIVATE
-    BINPICK_SHARED_ASSETS="${BINPICK_SHARED_ASSETS}"
-    BINPICK_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  # test_paths.hpp: BINPICK_SHARED_ASSETS, BINPICK_TEST_DATA, BINPICK_SOURCE_DIR.
+  target_include_directories(binpick_${module}_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   gtest_discover_tests(binpick_${module}_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60

@@ -7,6 +7,7 @@
 #include "binpick/app/default_scene.hpp"  // generated from scenes/default.yaml
 #include "binpick/core/error.hpp"
 #include "binpick/core/scene.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <CLI/CLI.hpp>
 #include <spdlog/spdlog.h>

@@ -1,5 +1,6 @@
 #include "binpick/app/trial.hpp"
 #include "binpick/core/model_io.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <filesystem>
 

@@ -14,6 +14,7 @@
 #include "evaluation.hpp"
 #include "json_util.hpp"
 #include "sim_sensor_view.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <algorithm>
 #include <chrono>

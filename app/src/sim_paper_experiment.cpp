@@ -11,6 +11,7 @@
 #include "binpick/render/range_finder.hpp"
 #include "binpick/sim/world.hpp"
 #include "sim_sensor_view.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <spdlog/spdlog.h>
 

@@ -5,6 +5,7 @@
 #include "binpick/planning/environment.hpp"
 #include "binpick/planning/planner.hpp"
 #include "../../planning/src/fcl_geometry.hpp"
+#include "binpick/core/source_paths.hpp"
 
 #include <benchmark/benchmark.h>
 #include <spdlog/spdlog.h>

@@ -3,6 +3,7 @@
 #include "binpick/app/batch.hpp"
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 // The CLI's contract: exit 0 ok, 2 bad input with one line naming what is wrong, never a crash.
 #include "binpick/app/cli.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,6 @@
 #include "binpick/core/error.hpp"
 #include "binpick/core/mesh.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -3,6 +3,7 @@
 // symmetries) so a run documents them.
 #include "binpick/core/error.hpp"
 #include "binpick/core/model_extract.hpp"
+#include "test_paths.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -2,6 +2,7 @@
 #include "binpick/core/file_util.hpp"
 #include "binpick/core/model_extract.hpp"
 #include "binpick/core/model_io.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

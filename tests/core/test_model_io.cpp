@@ -4,6 +4,7 @@
 #include "binpick/core/file_util.hpp"
 #include "binpick/core/gripper.hpp"
 #include "binpick/core/model_io.hpp"
+#include "test_paths.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -2,6 +2,7 @@
 // one-line message naming the file, the line and the key.
 #include "binpick/core/error.hpp"
 #include "binpick/core/scene.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

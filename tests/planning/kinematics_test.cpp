@@ -1,4 +1,5 @@
 #include "binpick/planning/kinematics.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,6 +5,7 @@
 #include "binpick/core/error.hpp"
 #include "binpick/core/gripper.hpp"
 #include "planning_fixtures.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 

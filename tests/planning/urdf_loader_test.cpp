@@ -5,6 +5,7 @@
 #include "binpick/planning/environment.hpp"
 #include "binpick/planning/planner.hpp"
 #include "planning_fixtures.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 
