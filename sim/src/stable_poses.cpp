@@ -32,26 +32,6 @@ double inside_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vect
   return margin;
 }
 
-std::vector<Eigen::Vector2d> hull_2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  if (p.size() < 3) return p;
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 }  // namespace
 
 std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>& points_O,
@@ -82,7 +62,7 @@ std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>
     const Eigen::Vector3d v = R_WO.transpose() * Eigen::Vector3d::UnitY();
     std::vector<Eigen::Vector2d> poly;
     for (const auto& p : g.points) poly.emplace_back(u.dot(p), v.dot(p));
-    poly = hull_2d(poly);
+    poly = convex_hull_2d(poly);
     if (poly.size() < 3) continue;
     const double margin = inside_margin(poly, {u.dot(com_O), v.dot(com_O)});
     if (margin < min_margin) continue;

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 
 #include <string>
+#include <vector>
 
 namespace binpick {
 
@@ -43,6 +44,9 @@ Eigen::Vector3d any_orthogonal(const Eigen::Vector3d& n);
 
 /// Human-readable "[x y z | rx ry rz]" (translation m, rotation vector rad) for logs and errors.
 std::string to_string(const Pose& X);
+
+/// 2-D convex hull (Andrew's monotone chain): counter-clockwise, no collinear or repeated points.
+std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> points);
 
 /// True when every coefficient of the pose is finite and its rotation is orthonormal within tol.
 bool is_valid_pose(const Pose& X, double tol = 1e-6);
