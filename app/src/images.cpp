@@ -7,9 +7,7 @@
 namespace binpick::app {
 
 RgbImage depth_to_gray(const DepthImage& depth) {
-  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-  for (float d : depth.depth)
-    if (std::isfinite(d)) { lo = std::min(lo, d); hi = std::max(hi, d); }
+  const auto [lo, hi] = depth.finite_range();
   RgbImage out(depth.width, depth.height);
   const float span = hi > lo ? hi - lo : 1.0f;
   for (int v = 0; v < depth.height; ++v)

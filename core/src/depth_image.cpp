@@ -15,6 +15,16 @@
 
 namespace binpick {
 
+std::pair<float, float> DepthImage::finite_range() const {
+  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
+  for (float d : depth)
+    if (std::isfinite(d)) {
+      lo = std::min(lo, d);
+      hi = std::max(hi, d);
+    }
+  return {lo, hi};
+}
+
 std::size_t DepthImage::valid_count() const {
   return static_cast<std::size_t>(std::count_if(depth.begin(), depth.end(), [](float d) { return std::isfinite(d); }));
 }
@@ -187,9 +197,7 @@ DepthImage read_ply_as_depth(const std::filesystem::path& path, const Camera& ca
 }
 
 void write_depth_colormap_png(const DepthImage& image, const std::filesystem::path& path) {
-  float lo = std::numeric_limits<float>::infinity(), hi = -lo;
-  for (float d : image.depth)
-    if (std::isfinite(d)) { lo = std::min(lo, d); hi = std::max(hi, d); }
+  const auto [lo, hi] = image.finite_range();
   RgbImage out(image.width, image.height);
   const float span = hi > lo ? hi - lo : 1.0f;
   for (int v = 0; v < image.height; ++v)

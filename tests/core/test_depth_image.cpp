@@ -154,3 +154,20 @@ TEST(DepthImageTest, PngReaderRejectsNonPngAndColour) {
 
 }  // namespace
 }  // namespace binpick
+
+namespace binpick {
+namespace {
+
+TEST(DepthImageRange, NearestAndFarthestValidDepthIgnoringNoReturn) {
+  DepthImage image(3, 2);
+  EXPECT_EQ(image.finite_range().first, std::numeric_limits<float>::infinity());
+  image.at(0, 0) = 0.9f;
+  image.at(2, 1) = 1.2f;
+  image.at(1, 1) = 0.7f;
+  const auto [lo, hi] = image.finite_range();
+  EXPECT_EQ(lo, 0.7f);
+  EXPECT_EQ(hi, 1.2f);
+}
+
+}  // namespace
+}  // namespace binpick

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace binpick {
@@ -24,6 +25,8 @@ struct DepthImage {
   float& at(int u, int v) { return depth[static_cast<std::size_t>(v) * width + u]; }
   [[nodiscard]] bool valid(int u, int v) const { return std::isfinite(at(u, v)); }
   [[nodiscard]] std::size_t valid_count() const;
+  /// Nearest and farthest valid depth; {+inf, -inf} when no pixel is valid.
+  [[nodiscard]] std::pair<float, float> finite_range() const;
 };
 
 /// Per-pixel object id: 0 = background/bin, k+1 = object k. Same layout as DepthImage.
