@@ -19,6 +19,7 @@
 namespace binpick::app {
 namespace {
 
+#ifdef BINPICK_WITH_SIM
 std::optional<Condition> parse_condition(const std::string& text) {
   if (text.empty()) return std::nullopt;
   if (text == "known") return Condition::kKnown;
@@ -26,6 +27,7 @@ std::optional<Condition> parse_condition(const std::string& text) {
   if (text == "detected+possible") return Condition::kDetectedPossible;
   throw InputError("--condition: expected known, detected or detected+possible, got '" + text + "'");
 }
+#endif
 
 }  // namespace
 
