@@ -1,10 +1,13 @@
 # The default scene (what `binpick run` uses with no argument): 20 castings dropped into the bin,
 # the light-section range finder 1 m above the floor, the arm on, and the paper's method
 # (environment information from detected + possible objects).
+# The bin is 0.50 x 0.40 m: in a 0.40 x 0.30 m bin twenty 70 x 40 x 110 mm castings cover the
+# whole floor in one layer, and no straight-line pick was free even with ground-truth boxes (1
+# pick in 6 trials, `--condition known`). fx = fy = 800 keeps the whole bin in the 640 x 480 image.
 name: default
 seed: 1
 bin:
-  inner_size: [0.40, 0.30, 0.20]
+  inner_size: [0.50, 0.40, 0.20]
   wall_thickness: 0.01
 objects:
   - model: ../models/casting/casting.yaml
@@ -12,8 +15,8 @@ objects:
 camera:
   width: 640
   height: 480
-  fx: 1000
-  fy: 1000
+  fx: 800
+  fy: 800
   position: [0.0, 0.0, 1.0]
 sensor:
   preset: light-section
