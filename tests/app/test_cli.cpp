@@ -1,9 +1,14 @@
 // The CLI's contract: exit 0 ok, 2 bad input with one line naming what is wrong, never a crash.
 #include "binpick/app/cli.hpp"
+#include "binpick/app/default_scene.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -44,6 +49,35 @@ TEST(CliTest, ValidateLoadsEveryReferencedFile) {
 
 TEST(CliTest, RecognizeRejectsMismatchedCamera) {
   EXPECT_EQ(run({"recognize", "--depth", "/nonexistent/depth.png", "--camera", "/nonexistent/c.json", "--model", "m.yaml"}), 2);
+}
+
+TEST(CliTest, EmbeddedDefaultSceneIsScenesDefaultYaml) {
+  std::ifstream in(std::string(BINPICK_SOURCE_DIR) + "/scenes/default.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  EXPECT_EQ(text.str(), std::string(kDefaultSceneYaml));
+}
+
+// What a new user sees first (`scripts/run`): the default trial picks, and writes its outputs.
+TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
+  const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_default_run";
+  std::filesystem::remove_all(dir);
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"run", "--out", dir.string()}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("pick success"), std::string::npos) << out;
+  for (const char* f : {"picks.jsonl", "summary.json", "timings.json", "depth.png", "camera.json", "overlay.png", "hough.png"})
+    EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+  std::ifstream picks(dir / "picks.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(picks, line));
+  const auto first = nlohmann::json::parse(line);
+  EXPECT_EQ(first["attempt"], 0);
+  EXPECT_NE(first["outcome"], "no-safe-pick") << line.substr(0, 400);
+  const auto summary = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
+  EXPECT_EQ(summary["trials"], 1);
+  EXPECT_GE(summary["attempts"].get<int>(), 1);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
