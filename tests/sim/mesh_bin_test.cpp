@@ -2,6 +2,7 @@
 
 #include "binpick/core/error.hpp"
 #include "sim_fixtures.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 
