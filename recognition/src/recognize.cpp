@@ -3,6 +3,8 @@
 #include "binpick/recognition/recognize.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/recognition/face_poses.hpp"
+#include "binpick/recognition/flips.hpp"
 #include "binpick/recognition/hough.hpp"
 #include "binpick/recognition/pairs.hpp"
 #include "binpick/recognition/positions.hpp"
@@ -54,6 +56,7 @@ struct Hypothesis {
   double score = 0.0;  // depth samples the image confirms minus weighted contradictions (0 without an image)
   std::vector<SceneRef> features;  // distinct scene features of the supporting votes
   std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
+  bool low = false;  // from a low peak: a detection only when the image confirms it strictly
 };
 
 std::vector<SceneRef> features_of(const std::vector<int>& vote_ids, const std::vector<Vote>& votes) {
@@ -119,12 +122,31 @@ constexpr double kMaxPossibleSeeThrough = 0.5;  // possible objects: only clearl
 constexpr double kMinInlierFraction = 0.35;    // of the samples facing the camera: explains enough of its surface
 constexpr double kMinFreeInlierFraction = 0.5; // of a hypothesis' confirmed pixels not taken by a stronger one
 constexpr int kMinInliers = 10;
+// Low peaks tried as detections (measured on 20-seed heaps: 3 votes, these bounds keep precision).
+constexpr int kMinVerifiedLowPeak = 3;
+constexpr double kMaxLowSeeThrough = 0.03;
+constexpr double kMinLowInlierFraction = 0.35;
+constexpr double kMinLowMeasuredInliers = 0.6;  // of the measured samples, when shadows hide many
+constexpr double kMinLowFacingInliers = 0.2;
+constexpr double kFaceMinFill = 0.8;        // a single face seen whole: each rectangle side at least this of the model's
+constexpr double kFaceSlack = 0.004;        // m a scene rectangle side may exceed the model's
+constexpr double kMinFaceShare = 0.3;       // of the largest face's area: faces large enough to pose from alone
+constexpr double kFaceMargin = 8.0;         // fine depth score the best turn of a face must lead the others by
+constexpr double kTwinMargin = 5.0;  // coarse depth score a half-turned twin must gain to replace a pose
 constexpr double kLineStep = 0.006;            // m between positions tried along a free line
 constexpr int kMaxLineSteps = 24;
 constexpr int kClaimCell = 5;                  // px: about the sample spacing at the working distance
 
+constexpr double kReferenceSpacing = 0.0015;  // m: dense samples the near-symmetry test compares against
+constexpr double kSymmetryTolerance = 0.0025;  // m: a flipped sample this close to the surface is unchanged
+constexpr double kMinNearSymmetry = 0.6;       // fraction of the surface a half turn must keep
 constexpr double kThroughWeight = 3.0;         // a contradicted sample outweighs a confirmed one
 double depth_score(const DepthSupport& s) { return s.inliers - kThroughWeight * s.through; }
+// Comparing poses of one object (a face's turns, half-turned twins): a sample hidden behind a
+// nearer surface is neutral for verification (another object may cover it), but between twins the
+// one that leaves more of the seen surface in front of its own is the worse explanation.
+constexpr double kHiddenWeight = 1.0;
+double twin_score(const DepthSupport& s) { return depth_score(s) - kHiddenWeight * (s.measured - s.inliers - s.through); }
 
 Eigen::Vector3d box_centre(const ObjectModel& m, const Pose& X_CO) { return X_CO * m.boundary_box.X_AB.translation(); }
 double min_half_extent(const ObjectModel& m) { return m.boundary_box.half_extents.minCoeff(); }
@@ -157,10 +179,13 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   const bool use_depth = depth != nullptr && params.verify;
   // Fine samples verify and rank; coarse ones (a few hundred per model) place, choose and gate.
   std::vector<SurfaceSamples> samples(models.size()), coarse(models.size());
+  std::vector<std::vector<NearSymmetry>> flips(models.size());
   if (use_depth)
     for (std::size_t mi = 0; mi < models.size(); ++mi) {
       samples[mi] = sample_surface(models[mi], kSampleSpacing);
       coarse[mi] = sample_surface(models[mi], kCoarseSpacing);
+      flips[mi] = near_symmetries(models[mi], samples[mi], sample_surface(models[mi], kReferenceSpacing),
+                                  kSymmetryTolerance, kMinNearSymmetry);
     }
   auto support_of = [&](const Hypothesis& h, bool keep_pixels = false) {
     return depth_support(samples[h.model], h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, keep_pixels);
@@ -257,14 +282,19 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
         h.features = features_of(c.votes, votes);
         return h;
       };
-      if (peak.high) {
+      // Beyond the paper: with a depth image, a low peak of a few votes (an object showing only a
+      // cylinder and parallel faces cannot give more) is also tried as a detection, which then
+      // must pass a stricter verification; it stays a possible object as well.
+      const bool try_low = !peak.high && use_depth && peak.height() >= kMinVerifiedLowPeak;
+      if (peak.high || try_low) {
         for (const auto& c : clusters) {
           Hypothesis h = make(c);
+          h.low = !peak.high;
           // A position left free along a line is placed where the image confirms most surface;
           // verification then decides. Without an image, one vote alone is not a detection but a
           // possible object.
           if (use_depth && !c.determined) h.X_CO.translation() = place_on_line(h, c);
-          if (h.support < 2) {
+          if (h.support < 2 && peak.high) {
             Hypothesis p = make(c);
             p.positions = representative_positions(c, params.possible_interval);
             possible.push_back(std::move(p));
@@ -276,7 +306,8 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
           if (h.support >= 2 || use_depth) detected.push_back(std::move(h));
         }
         st.positions_ms += ms_since(t0);
-      } else {
+      }
+      if (!peak.high) {
         const int valid = peak.height() - (clusters.empty() ? 0 : clusters.front().invalid_votes);
         if (low_peak_consistent(clusters, valid)) {
           Hypothesis h = make(clusters.front());
@@ -285,6 +316,42 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
         }
         st.possible_ms += ms_since(t0);
       }
+    }
+    // Beyond the paper: an object showing one large face whole (the casting seen along its
+    // cylinder axis) forms no pair; the face's rectangle fixes the pose up to a half turn and
+    // the image decides, under the strict verification of low peaks.
+    if (use_depth) {
+      t0 = Clock::now();
+      double largest = 0.0;
+      for (const auto& mp : model.planes)
+        if (!mp.ignore) largest = std::max(largest, mp.area);
+      for (std::size_t pi = 0; pi < features.planes.size(); ++pi)
+        for (std::size_t f = 0; f < model.planes.size(); ++f) {
+          if (model.planes[f].ignore || model.planes[f].area < kMinFaceShare * largest) continue;
+          // The face's turns compete: only one the image prefers clearly over all the others is
+          // tried (a face seen alone often cannot tell a half-turned twin apart).
+          Hypothesis best;
+          double best_score = -1e300, second = -1e300;
+          for (const Pose& X : face_poses(model, static_cast<int>(f), features.planes[pi], kFaceMinFill, kFaceSlack)) {
+            Hypothesis h;
+            h.model = static_cast<int>(mi);
+            h.X_CO = X;
+            h.support = 1;
+            h.low = true;
+            h.features = {SceneRef{FeatureType::kPlane, static_cast<int>(pi)}};
+            const double score = twin_score(support_of(h));
+            if (score > best_score) {
+              second = best_score;
+              best_score = score;
+              best = std::move(h);
+            } else {
+              second = std::max(second, score);
+            }
+          }
+          if (best.features.empty() || best_score < second + kFaceMargin || clearly_wrong(coarse_support(best))) continue;
+          detected.push_back(std::move(best));
+        }
+      st.positions_ms += ms_since(t0);
     }
   }
 
@@ -305,6 +372,47 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
         h = std::move(r);
       }
     }
+  // A near-symmetric model (most of its surface unchanged by a half turn) votes both twins alike,
+  // and whole-surface scores barely differ; the parts the half turn moves decide between them.
+  if (use_depth)
+    for (auto& h : detected)
+      for (const auto& f : flips[h.model]) {
+        const double own = distinct_score(f, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight);
+        Hypothesis twin = h;
+        twin.X_CO = h.X_CO * f.S_O;
+        if (distinct_score(f, twin.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight) <= own) continue;
+        // The whole surface must not speak against the twin (the distinct parts may be few).
+        if (twin_score(support_of(twin)) < twin_score(support_of(h))) continue;
+        twin.explained = explain(models[h.model], features, twin.X_CO, params, slack);
+        h = std::move(twin);
+      }
+  // Half turns about the box axes through the symmetry centre map the seen faces of a plate-like
+  // part onto their opposites; refined onto the patches, the twin that the image confirms clearly
+  // more replaces the voted pose (the 180-degree flips of the casting). Measured: half turns
+  // through the box centre as well add nothing on the casting heaps and double the cost.
+  if (use_depth) {
+    for (auto& h : detected) {
+      const ObjectModel& m = models[h.model];
+      const Eigen::Matrix3d R_OB = m.boundary_box.X_AB.linear();
+      const Eigen::Vector3d c = m.symmetry_center_O;
+      double best = twin_score(coarse_support(h));
+      Hypothesis best_h = h;
+      for (int axis = 0; axis < 3; ++axis) {
+        Pose S = Pose::Identity();
+        S.linear() = Eigen::AngleAxisd(M_PI, R_OB.col(axis)).toRotationMatrix();
+        S.translation() = c - S.linear() * c;
+        Hypothesis twin = h;
+        twin.X_CO = refine_pose(m, features, h.X_CO * S, params);
+        const double sc = twin_score(coarse_support(twin));
+        if (sc > best + kTwinMargin) {
+          best = sc;
+          twin.explained = explain(m, features, twin.X_CO, params, slack);
+          best_h = std::move(twin);
+        }
+      }
+      h = std::move(best_h);
+    }
+  }
   st.refine_ms = ms_since(t0);
 
   // Verification: a hypothesis whose model surface the sensor sees through is wrong.
@@ -313,8 +421,14 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
     std::vector<Hypothesis> kept;
     for (auto& h : detected) {
       const DepthSupport s = support_of(h);
-      if ((s.measured >= kMinVerifySamples && s.through_fraction() > kMaxSeeThrough) ||
-          s.inliers < kMinInlierFraction * s.facing) {
+      const double max_through = h.low ? kMaxLowSeeThrough : kMaxSeeThrough;
+      const double min_inliers = h.low ? kMinLowInlierFraction : kMinInlierFraction;
+      // A low hypothesis explains enough of its facing surface, or, where the sensor's shadows
+      // leave much of it unmeasured, most of what was measured.
+      const bool weak = h.low ? !(s.inliers >= min_inliers * s.facing ||
+                                  (s.inliers >= kMinLowMeasuredInliers * s.measured && s.inliers >= kMinLowFacingInliers * s.facing))
+                              : s.inliers < min_inliers * s.facing;
+      if ((s.measured >= kMinVerifySamples && s.through_fraction() > max_through) || weak) {
         ++st.rejected_by_verify;
         continue;
       }

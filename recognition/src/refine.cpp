@@ -5,6 +5,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 
 namespace binpick::recognition {
@@ -13,6 +14,11 @@ Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pos
                  const RecognitionParams& params, int* matched) {
   Pose X = X_CO;
   int count = 0;
+  const double cos_tol = std::cos(params.pair_angle_tol);
+  double reach = 0.0;  // farthest a matching patch centroid can lie from the object origin
+  for (const auto& mp : model.planes)
+    reach = std::max(reach, mp.rect_center_O.norm() + std::hypot(mp.rect_half_u, mp.rect_half_v) + 2.0 * params.cluster_radius +
+                                params.conflict_tolerance);
   for (int pass = 0; pass < 2; ++pass) {
     const Eigen::Matrix3d R = X.linear();
     const Eigen::Vector3d t = X.translation();
@@ -23,14 +29,15 @@ Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pos
     };
     std::vector<Match> matches;
     for (const auto& sp : scene.planes) {
-      const Eigen::Vector3d n_C = sp.normal_C.normalized();
+      // In the object frame once per patch; patches beyond every face's reach are skipped.
+      const Eigen::Vector3d c_O = R.transpose() * (sp.centroid_C - t);
+      if (c_O.squaredNorm() > reach * reach) continue;
+      const Eigen::Vector3d n_sO = R.transpose() * sp.normal_C.normalized();
       const PlanarFeature* best = nullptr;
       double best_d = params.conflict_tolerance;
       for (const auto& mp : model.planes) {
         if (mp.ignore) continue;
-        const Eigen::Vector3d n = R * mp.normal_O.normalized();
-        if (n.dot(n_C) < std::cos(params.pair_angle_tol)) continue;
-        const Eigen::Vector3d c_O = R.transpose() * (sp.centroid_C - t);
+        if (mp.normal_O.normalized().dot(n_sO) < cos_tol) continue;
         const double d = std::abs(mp.normal_O.normalized().dot(c_O) - mp.offset);
         const Eigen::Vector3d q = c_O - mp.rect_center_O;
         if (std::abs(q.dot(mp.rect_axis_u_O)) > mp.rect_half_u + params.cluster_radius ||

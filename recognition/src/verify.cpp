@@ -24,6 +24,19 @@ TriangleMesh box_mesh(const OrientedBox& box) {
   return m;
 }
 
+// A sample projected next to a depth edge may round onto the far side of it; only when the whole
+// 3x3 neighbourhood lies beyond the sample does the image really see through the surface.
+bool farther_around(const DepthImage& depth, int u, int v, double z_limit) {
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) {
+      const int uu = u + du, vv = v + dv;
+      if (uu < 0 || vv < 0 || uu >= depth.width || vv >= depth.height) continue;
+      const float z = depth.at(uu, vv);
+      if (std::isfinite(z) && static_cast<double>(z) <= z_limit) return false;
+    }
+  return true;
+}
+
 }  // namespace
 
 SurfaceSamples sample_surface(const ObjectModel& model, double spacing) {
@@ -77,7 +90,7 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
     if (std::abs(dz) <= inlier_tol) {
       ++d.inliers;
       if (keep_pixels) d.inlier_pixels.push_back(v * depth.width + u);
-    } else if (dz > through_margin) {
+    } else if (dz > through_margin && farther_around(depth, u, v, p.z() + through_margin)) {
       ++d.through;
     }
   }

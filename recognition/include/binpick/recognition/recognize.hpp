@@ -69,6 +69,9 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
 /// whose camera-facing surface the sensor sees through is rejected, the rest are ranked by the
 /// surface the image confirms, and one whose confirmed pixels a stronger one already explains is
 /// a duplicate. The refined pose is kept when the image confirms it more than the voted one.
+/// Beyond the paper, with the image only: low peaks of at least 3 votes and single whole faces
+/// (face_poses.hpp) are tried as detections under a stricter verification, and a pose is replaced
+/// by its half-turned twin (flips.hpp) when the image confirms the twin clearly more.
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params, const DepthImage* depth);
 

@@ -29,6 +29,8 @@ SurfaceSamples sample_surface(const ObjectModel& model, double spacing);
 /// the image. Of those with a measured depth: `inliers` lie within inlier_tol of it, `through`
 /// are nearer than the measurement by more than through_margin (the sensor sees through where the
 /// object would be: the pose is wrong), the rest are hidden behind something nearer (neutral).
+/// A sample counts as `through` only when its whole 3x3 neighbourhood is beyond it too: one rounded
+/// across a depth edge onto the far side is no evidence against the pose (measured on ideal heaps).
 struct DepthSupport {
   int facing = 0;     ///< samples facing the camera inside the image
   int measured = 0;   ///< of those, with a valid depth
