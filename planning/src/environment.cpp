@@ -1,6 +1,7 @@
 // Environment information from recognition's output (or ground truth in the `known` condition).
 #include "binpick/planning/environment.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "binpick/core/error.hpp"
@@ -78,6 +79,11 @@ Environment build_environment(const std::vector<ObjectModel>& models, const std:
           // is a voting artefact, and keeping it would only block picks next to the walls.
           const Eigen::Vector3d c = box.X_AB.translation();
           if (std::abs(c.x()) > 0.5 * bin.inner_size.x() || std::abs(c.y()) > 0.5 * bin.inner_size.y() || c.z() < 0.0) continue;
+          // Nor can it be centred inside a detected object's box: two solids cannot share that
+          // space, so it is a detected object seen again at a low peak (the reliable box stays).
+          if (std::any_of(env.boxes.begin(), env.boxes.begin() + static_cast<long>(detected.size()),
+                          [&](const EnvironmentBox& r) { return r.box_W.contains(c); }))
+            continue;
           env.boxes.push_back({box, BoxKind::kUncertain, static_cast<int>(i)});
         }
       }

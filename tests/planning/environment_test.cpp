@@ -42,6 +42,20 @@ TEST(BuildEnvironment, PossibleObjectsOutsideTheBinAreDropped) {
   EXPECT_EQ(count(dp, BoxKind::kUncertain), 1);  // beyond a wall (x, y) or under the floor: impossible
 }
 
+TEST(BuildEnvironment, PossibleObjectsCentredInADetectedBoxAreDropped) {
+  testing::Fig16 s;
+  // Detected object 1 is at (0.05, 0, 0.06) with a 100 x 60 x 40 mm box; a low-peak copy turned
+  // 30 deg about z and 1 cm off is inside it, Fig. 16's object 3 beside it is not.
+  s.possible[0].X_WO_representatives = {testing::at(0.06, 0.0, 0.06, 0.5), testing::at(0.05, 0.06, 0.04)};
+  const Environment dp = build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{});
+  ASSERT_EQ(count(dp, BoxKind::kUncertain), 1);
+  for (const auto& b : dp.boxes) {
+    if (b.kind == BoxKind::kUncertain) {
+      EXPECT_TRUE(b.box_W.X_AB.translation().isApprox(Eigen::Vector3d(0.05, 0.06, 0.04)));
+    }
+  }
+}
+
 TEST(BuildEnvironment, BinBoxesEncloseTheInnerVolume) {
   const auto bin = bin_boxes(BinParams{});
   ASSERT_EQ(bin.size(), 5u);
