@@ -11,6 +11,7 @@
 #include "binpick/sim/world.hpp"
 #include "sim_sensor_view.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -97,6 +98,11 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   Json hits = {{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
   int grasp_misses = 0;
   std::string stop;
+  // Where picks failed (the robot feels a collision or an empty grasp): a detection at the same
+  // pose next time is the same mistake, so it is not tried again while the pile has not changed it.
+  std::vector<Pose> failed_targets;
+  constexpr double kSameTargetDistance = 0.01;  // m
+  constexpr double kSameTargetAngle = 0.2;      // rad
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
     if (remaining.empty()) { stop = "bin-empty"; break; }
@@ -121,7 +127,20 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     ts = std::chrono::steady_clock::now();
     const Environment env = planning::build_environment(context.models, rec.detected, rec.possible, condition, scene.bin,
                                                         condition == Condition::kKnown ? view.known_objects() : std::vector<std::pair<int, Pose>>{});
-    const PickPlan plan = planning::plan_pick(context.models, rec.detected, env, planning_params, robot);
+    std::vector<int> skipped;
+    const planning::Ranker ranker = [&](const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected) {
+      std::vector<int> order;
+      for (int i : planning::rank_highest_first(models, detected)) {
+        const Pose& X = detected[static_cast<std::size_t>(i)].X_WO;
+        const bool failed_before = std::any_of(failed_targets.begin(), failed_targets.end(), [&](const Pose& F) {
+          return (F.translation() - X.translation()).norm() < kSameTargetDistance &&
+                 rotation_angle_between(F.linear(), X.linear()) < kSameTargetAngle;
+        });
+        (failed_before ? skipped : order).push_back(i);
+      }
+      return order;
+    };
+    const PickPlan plan = planning::plan_pick(context.models, rec.detected, env, planning_params, robot, ranker);
     t["plan_ms"] = ms_since(ts);
 
     if (frame_index == 0 && !options.image_dir.empty()) {
@@ -148,6 +167,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     Json rejected = Json::array();
     for (const auto& r : plan.rejected) rejected.push_back(rejection_json(r));
     pick["rejected"] = rejected;
+    if (!skipped.empty()) pick["skipped_failed_before"] = skipped;
     if (!plan.found) {
       pick["outcome"] = "no-safe-pick";
       picks.push_back(pick);
@@ -198,6 +218,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
       consecutive_failures = 0;
     } else {
       ++consecutive_failures;
+      failed_targets.push_back(rec.detected[static_cast<std::size_t>(plan.target)].X_WO);
     }
     picks.push_back(pick);
     pick_timings.push_back(t);
