@@ -25,6 +25,10 @@ drop:
 planning:
   condition: detected+possible
   arm: true
+  # Finer turns of the approach about the jaw axis than the default (4 x 15 deg, not 2 x 20 deg):
+  # 38 instead of 35 pick attempts over 16 trials in this dense bin, at 2.7 ms median planning.
+  approach_rotations: 4
+  approach_rotation_step: 0.26
 loop:
   max_attempts: 40
   max_consecutive_failures: 3
