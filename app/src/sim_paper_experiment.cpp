@@ -116,7 +116,8 @@ Attempt judge(const TrialContext& context, const FirstFrame& f, Condition condit
     if (candidates.empty() || candidates.back() != c) candidates.push_back(c);
   }
   const bool found = pick.contains("target");
-  if (found) candidates.push_back(pick["target"].get<int>());
+  // The target was tried last; after rejections of its other grasps it is already at the end.
+  if (found && (candidates.empty() || candidates.back() != pick["target"].get<int>())) candidates.push_back(pick["target"].get<int>());
   if (!candidates.empty()) {
     a.first_candidate = candidates.front();
     a.first_truth = truth_of_detected(context, f, a.first_candidate).first;
