@@ -1,10 +1,10 @@
 # The paper's experiment (§8, Figs. 12 and 16): three castings, object 3 lying on the floor below
-# object 2 (about 14 % of it visible), object 1 resting web-up beside them so its box top is the
-# highest and the planner's ranking ("grasp the top object") tries it first.
+# object 2, object 1 dropped beside them (it falls over and settles on the floor).
 # Object ids are the drop.placed indices: placed[0] = the paper's object 1, [1] = object 2,
 # [2] = object 3. The poses are drop poses; physics settles them (object 1 falls from 9 cm).
-# Known gap (see `binpick paper-experiment`): the possible box that rejects object 1 does not
-# yet lie on object 3, and object 1's grasp does not physically reach object 3.
+# Known gap (see `binpick paper-experiment` and docs/RESULTS.md): recognition detects object 3 from
+# its visible patches, and object 1 is picked; no layout tried so far reproduces Fig. 16, because
+# the fingertips reach only 5 mm below the grasp centre and pass above object 3's box.
 name: paper-experiment
 seed: 1
 objects:
