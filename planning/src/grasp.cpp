@@ -3,6 +3,7 @@
 #include "binpick/planning/planner.hpp"
 
 #include "binpick/planning/environment.hpp"
+#include "box_extent.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -21,14 +22,7 @@ std::vector<int> rank_highest_first(const std::vector<ObjectModel>& models, cons
   for (std::size_t i = 0; i < detected.size(); ++i) {
     const int m = detected[i].model;
     if (m < 0 || m >= static_cast<int>(models.size())) continue;  // plan_pick reports it
-    const OrientedBox b = object_box_W(models[m], detected[i].X_WO);
-    double z = -std::numeric_limits<double>::infinity();
-    for (int c = 0; c < 8; ++c) {
-      const Eigen::Vector3d corner((c & 1 ? 1 : -1) * b.half_extents.x(), (c & 2 ? 1 : -1) * b.half_extents.y(),
-                                   (c & 4 ? 1 : -1) * b.half_extents.z());
-      z = std::max(z, (b.X_AB * corner).z());
-    }
-    top[i] = z;
+    top[i] = highest_z(object_box_W(models[m], detected[i].X_WO));
   }
   std::vector<int> order(detected.size());
   std::iota(order.begin(), order.end(), 0);

@@ -6,6 +6,7 @@
 #include "binpick/core/gripper.hpp"
 #include "binpick/planning/environment.hpp"
 #include "binpick/planning/kinematics.hpp"
+#include "box_extent.hpp"
 #include "fcl_geometry.hpp"
 
 #include <spdlog/spdlog.h>
@@ -27,15 +28,6 @@ const char* kPartNames[] = {"palm", "finger_-y", "finger_+y"};
 // Height above the bin rim at which the approach starts and the lift ends at the latest.
 constexpr double kEndClearance = 0.01;  // m
 
-double extreme_z(const OrientedBox& b, double sign) {
-  // Reach of the box along z: centre ± the projections of its half extents.
-  const Eigen::Matrix3d& R = b.X_AB.linear();
-  const double reach = std::abs(R(2, 0)) * b.half_extents.x() + std::abs(R(2, 1)) * b.half_extents.y() +
-                       std::abs(R(2, 2)) * b.half_extents.z();
-  return b.X_AB.translation().z() + sign * reach;
-}
-double lowest_z(const OrientedBox& b) { return extreme_z(b, -1.0); }
-double highest_z(const OrientedBox& b) { return extreme_z(b, 1.0); }
 
 struct Line {
   Pose X_WG;            // at the grasp
@@ -327,7 +319,8 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
     Check check;
     // The target's own box is what the fingers close around. In kKnown it is the known box
     // that holds the detected object's centre (nearest if several).
-    const Eigen::Vector3d center_W = object_box_W(model, X_WO).X_AB.translation();
+    const OrientedBox own_box = object_box_W(model, X_WO);
+    const Eigen::Vector3d center_W = own_box.X_AB.translation();
     int own_known = -1;
     double own_dist = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < boxes.size(); ++i) {
@@ -338,13 +331,11 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
         own_known = static_cast<int>(i);
       }
     }
-    const OrientedBox own_box = object_box_W(model, X_WO);
+    // (Uncertain boxes centred inside the target's box never reach here: build_environment drops
+    // every possible representative centred inside a detected object's box.)
     for (std::size_t i = 0; i < boxes.size(); ++i) {
       if (boxes[i].kind == BoxKind::kReliable && boxes[i].source == target) continue;
       if (static_cast<int>(i) == own_known) continue;
-      // An uncertain box centred inside the target's own box is the target seen again at a low
-      // peak, not another object: two solids cannot share that space.
-      if (boxes[i].kind == BoxKind::kUncertain && own_box.contains(boxes[i].box_W.X_AB.translation())) continue;
       check.boxes.push_back(&boxes[i]);
     }
 

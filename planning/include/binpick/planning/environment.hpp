@@ -19,7 +19,9 @@ OrientedBox object_box_W(const ObjectModel& model, const Pose& X_WO);
 std::vector<EnvironmentBox> bin_boxes(const BinParams& bin);
 
 /// Boxes for one condition: kDetected = reliable + bin; kDetectedPossible = reliable + one
-/// uncertain box per representative pose of every possible object + bin; kKnown = one known box per
+/// uncertain box per representative pose of every possible object + bin, leaving out the
+/// representatives no object could take (centred outside the walls, under the floor, or inside a
+/// detected object's box); kKnown = one known box per
 /// `known_objects` entry (model index, X_WO; source = its index) + bin. Detected objects are the
 /// candidates in every condition; in kKnown their own boxes are the known ones.
 /// Throws InputError when a model index is out of range or a pose is not a valid rigid transform.
