@@ -5,9 +5,8 @@ namespace binpick {
 std::vector<OrientedBox> gripper_boxes_G(const GripperModel& gripper, double opening) {
   const Eigen::Vector3d& f = gripper.finger_half_extents;
   const Eigen::Vector3d& p = gripper.palm_half_extents;
-  // Fingertips reach 5 mm past the grasp centre so the jaws enclose the contacts; the palm sits
-  // on top of the fingers (towards -z_G, away from the object).
-  const double tip_z = 0.005;
+  // The palm sits on top of the fingers (towards -z_G, away from the object).
+  const double tip_z = gripper.finger_reach;
   const double finger_center_z = tip_z - f.z();
   const double half_gap = 0.5 * opening;
   std::vector<OrientedBox> boxes(3);

@@ -213,12 +213,13 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   if (n["gripper"].IsDefined()) {
     const YAML::Node g = n["gripper"];
     const std::string gp = path + ".gripper";
-    p.check_keys(g, gp, {"palm_half_extents", "finger_half_extents", "max_opening", "capture_along_jaw", "capture_across_jaw",
+    p.check_keys(g, gp, {"palm_half_extents", "finger_half_extents", "max_opening", "finger_reach", "capture_along_jaw", "capture_across_jaw",
                          "capture_angle"});
     auto& gr = pl.gripper;
     gr.palm_half_extents = p.vec3(g, gp, "palm_half_extents", gr.palm_half_extents, 1e-4, 1.0);
     gr.finger_half_extents = p.vec3(g, gp, "finger_half_extents", gr.finger_half_extents, 1e-4, 1.0);
     gr.max_opening = p.number(g, gp, "max_opening", gr.max_opening, 1e-3, 2.0);
+    gr.finger_reach = p.number(g, gp, "finger_reach", gr.finger_reach, 0.0, 0.2);
     gr.capture_along_jaw = p.number(g, gp, "capture_along_jaw", gr.capture_along_jaw, 0.0, 0.5);
     gr.capture_across_jaw = p.number(g, gp, "capture_across_jaw", gr.capture_across_jaw, 0.0, 0.5);
     gr.capture_angle = p.number(g, gp, "capture_angle", gr.capture_angle, 0.0, M_PI);
@@ -339,9 +340,11 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
   if (root["planning"].IsDefined()) parse_planning(p, root["planning"], scene.planning);
   if (root["loop"].IsDefined()) {
     const YAML::Node l = root["loop"];
-    p.check_keys(l, "loop", {"max_attempts", "max_consecutive_failures"});
+    p.check_keys(l, "loop", {"max_attempts", "max_consecutive_failures", "max_shakes", "shake_speed"});
     scene.loop.max_attempts = p.integer(l, "loop", "max_attempts", scene.loop.max_attempts, 1, 100000);
     scene.loop.max_consecutive_failures = p.integer(l, "loop", "max_consecutive_failures", scene.loop.max_consecutive_failures, 1, 100000);
+    scene.loop.max_shakes = p.integer(l, "loop", "max_shakes", scene.loop.max_shakes, 0, 100000);
+    scene.loop.shake_speed = p.number(l, "loop", "shake_speed", scene.loop.shake_speed, 0.0, 5.0);
   }
   return scene;
 }

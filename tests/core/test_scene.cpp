@@ -81,6 +81,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"coarse_samples.yaml", ":4: key 'planning.sample_step': value 0.01 out of range [0.0001, 0.002]"},
         BadScene{"negative_seed.yaml", ":3: key 'seed': expected a non-negative integer, got '-3'"},
         BadScene{"not_a_map.yaml", ": expected a YAML mapping at the top level (name, seed, bin, objects, ...)"},
+        BadScene{"negative_shakes.yaml", ":4: key 'loop.max_shakes': value -1 out of range [0, 100000]"},
+        BadScene{"negative_finger_reach.yaml", ":4: key 'planning.gripper.finger_reach': value -0.01 out of range [0, 0.2]"},
         BadScene{"explicit_empty.yaml", ":4: key 'drop.placed': layout 'explicit' needs at least one placed object"}),
     [](const ::testing::TestParamInfo<BadScene>& info) {
       std::string name = info.param.file;

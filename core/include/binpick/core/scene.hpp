@@ -132,6 +132,11 @@ struct PlanningParams {
 struct LoopParams {
   int max_attempts = 40;
   int max_consecutive_failures = 3;
+  /// When a frame has no safe pick, the bin may be shaken (every object in it given a random
+  /// horizontal push of shake_speed, then the pile resettles) and looked at again, at most
+  /// max_shakes times per trial; 0 = the trial ends at the first frame with no safe pick.
+  int max_shakes = 0;
+  double shake_speed = 0.3;  ///< m/s
 };
 
 struct Scene {

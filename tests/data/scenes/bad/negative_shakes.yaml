@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+loop:
+  max_shakes: -1
