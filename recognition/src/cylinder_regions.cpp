@@ -21,6 +21,7 @@ constexpr double kMinRadialAgreement = 0.9; // mean |normal · radial direction|
 constexpr double kMinInlierFraction = 0.7;
 constexpr double kMaxRmsFraction = 0.5;     // of plane_distance_tol
 constexpr double kThinPlaneHalfWidth = 0.01; // m
+constexpr int kFitSamples = 600;            // points enough for the start and the trimming rounds
 
 struct CircleFit {
   double cx = 0, cy = 0, r = 0, rms = 0;
@@ -61,11 +62,12 @@ CircleFit fit_circle(const std::vector<Eigen::Vector2d>& q) {
     cx += step(0);
     cy += step(1);
     r += step(2);
-    if (step.norm() < 1e-9) break;
+    if (step.norm() < 1e-8) break;  // only the start of refine_cylinder()
   }
   double ss = 0.0;
   for (const auto& p : q) {
-    const double res = std::hypot(p.x() - cx, p.y() - cy) - r;
+    const double dx = p.x() - cx, dy = p.y() - cy;
+    const double res = std::sqrt(dx * dx + dy * dy) - r;  // hypot's overflow care is not needed here
     ss += res * res;
   }
   f.cx = cx;
@@ -103,28 +105,43 @@ bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vect
     Eigen::Vector3d a1, a2;
     a1 = axis.cross(std::abs(axis.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).normalized();
     a2 = axis.cross(a1);
-    Matrix5d JtJ = Matrix5d::Zero();
-    Vector5d Jtr = Vector5d::Zero();
+    // Normal equations summed by hand (upper triangle, 15 terms): Eigen's rankUpdate on a 5×5 is
+    // not inlined and cost most of the feature stage. w·a1 and w·a2 are the components of w ⊥ axis,
+    // so e·a1 = (w·a1)/ρ without forming w⊥.
+    double A[15] = {};
+    double g[5] = {};
+    const double ax = axis.x(), ay = axis.y(), az = axis.z();
+    const double b1x = a1.x(), b1y = a1.y(), b1z = a1.z(), b2x = a2.x(), b2y = a2.y(), b2z = a2.z();
     for (int i : px) {
-      const Eigen::Vector3d w = cloud.points[i].cast<double>() - c;
-      const double wa = w.dot(axis);
-      const Eigen::Vector3d wp = w - wa * axis;
-      const double rho = wp.norm();
-      if (!(rho > 1e-9)) continue;
-      const Eigen::Vector3d e = wp / rho;
-      const double ea1 = e.dot(a1), ea2 = e.dot(a2);
-      Vector5d J;
-      J << -wa * ea1, -wa * ea2, -ea1, -ea2, -1.0;
-      JtJ.selfadjointView<Eigen::Lower>().rankUpdate(J);
-      Jtr += J * (rho - r);
+      const Eigen::Vector3f& p = cloud.points[i];
+      const double wx = p.x() - c.x(), wy = p.y() - c.y(), wz = p.z() - c.z();
+      const double wa = wx * ax + wy * ay + wz * az;
+      const double w1 = wx * b1x + wy * b1y + wz * b1z, w2 = wx * b2x + wy * b2y + wz * b2z;
+      const double rho2 = w1 * w1 + w2 * w2;
+      if (!(rho2 > 1e-18)) continue;
+      const double rho = std::sqrt(rho2), inv_rho = 1.0 / rho;
+      const double ea1 = w1 * inv_rho, ea2 = w2 * inv_rho;
+      const double J[5] = {-wa * ea1, -wa * ea2, -ea1, -ea2, -1.0};
+      const double res = rho - r;
+      int k = 0;
+      for (int a = 0; a < 5; ++a) {
+        g[a] += J[a] * res;
+        for (int b = a; b < 5; ++b) A[k++] += J[a] * J[b];
+      }
     }
-    JtJ = JtJ.selfadjointView<Eigen::Lower>();
+    Matrix5d JtJ;
+    Vector5d Jtr;
+    for (int a = 0, k = 0; a < 5; ++a) {
+      Jtr(a) = g[a];
+      for (int b = a; b < 5; ++b, ++k) JtJ(a, b) = JtJ(b, a) = A[k];
+    }
     const Vector5d step = JtJ.ldlt().solve(-Jtr);
     if (!step.allFinite()) return false;
     axis = (axis + step(0) * a1 + step(1) * a2).normalized();
     c += step(2) * a1 + step(3) * a2;
     r += step(4);
-    if (step.norm() < 1e-10) break;
+    // 10 nm / 10 nrad: far below the range noise; a tighter bound only added iterations.
+    if (step.norm() < 1e-8) break;
   }
   return std::isfinite(r) && r > 0.0;
 }
@@ -151,8 +168,18 @@ bool fit_cylinder(const Cloud& cloud, const CameraIntrinsics& K, const Recogniti
   for (int i : px) mean += cloud.points[i].cast<double>();
   mean /= static_cast<double>(px.size());
   const Eigen::Vector3d a2 = axis.cross(a1);
+  // The start (circle) and the trimming rounds work on an even subsample of a large component;
+  // only the last refinement, which starts near its optimum, runs over every inlier.
+  std::vector<int> sub;
+  const auto subsample = [&sub](const std::vector<int>& from) -> const std::vector<int>& {
+    if (from.size() <= static_cast<std::size_t>(kFitSamples)) return from;
+    sub.clear();
+    const double step = static_cast<double>(from.size()) / kFitSamples;
+    for (int k = 0; k < kFitSamples; ++k) sub.push_back(from[static_cast<std::size_t>(k * step)]);
+    return sub;
+  };
   q.clear();
-  for (int i : px) {
+  for (int i : subsample(px)) {
     const Eigen::Vector3d d = cloud.points[i].cast<double>() - mean;
     q.emplace_back(d.dot(a1), d.dot(a2));
   }
@@ -163,7 +190,7 @@ bool fit_cylinder(const Cloud& cloud, const CameraIntrinsics& K, const Recogniti
 
   inliers = px;
   for (int round = 0; round < 2; ++round) {
-    if (!refine_cylinder(cloud, inliers, axis, c, r)) return false;
+    if (!refine_cylinder(cloud, subsample(inliers), axis, c, r)) return false;
     surface_residuals(cloud, inliers, axis, c, r, res);
     std::vector<double> sorted = res;
     std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
@@ -232,7 +259,7 @@ std::vector<SceneCylinder> extract_cylinders(const Cloud& cloud, const CameraInt
     const auto candidate = [&](int i) {
       return cloud.has_normal(i) && (label[i] < 0 || thin[label[i]]);
     };
-    static thread_local std::vector<char> seen;  // reused between frames (see features.cpp)
+    static thread_local ImageBuffer<char> seen;  // reused between frames (see features.cpp)
     static thread_local std::vector<int> queue;
     seen.assign(static_cast<std::size_t>(N), 0);
     std::vector<int> inliers;

@@ -6,6 +6,7 @@
 #include "binpick/core/depth_image.hpp"
 #include "binpick/core/scene.hpp"
 #include "binpick/recognition/features.hpp"
+#include "huge_page_allocator.hpp"
 
 #include <Eigen/Core>
 
@@ -34,12 +35,16 @@ struct PixelIndexer {
   }
 };
 
+/// A full-image buffer on huge pages where the system offers them (see huge_page_allocator.hpp).
+template <class T>
+using ImageBuffer = std::vector<T, HugePageAllocator<T>>;
+
 /// Back-projected points (NaN where the depth is missing or not positive) and normals.
 struct Cloud {
   int width = 0;
   int height = 0;
-  std::vector<Eigen::Vector3f> points;
-  std::vector<Eigen::Vector3f> normals;
+  ImageBuffer<Eigen::Vector3f> points;
+  ImageBuffer<Eigen::Vector3f> normals;
   [[nodiscard]] bool valid(int i) const { return std::isfinite(points[i].z()); }
   [[nodiscard]] bool has_normal(int i) const { return std::isfinite(normals[i].z()); }
 };

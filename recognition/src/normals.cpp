@@ -5,7 +5,6 @@
 
 #include "binpick/core/error.hpp"
 
-#include <array>
 #include <limits>
 #include <string>
 
@@ -15,28 +14,6 @@ namespace detail {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-
-// Tangent sums of one pixel: du (3), dv (3), and how many valid du / dv were summed.
-using Channels = std::array<float, 8>;
-
-// Tangent of pixel i along a pixel offset `step` (±1 or ±width in index space), `reach` pixels each
-// way; one-sided next to a jump or a hole so normals reach up to an object's silhouette.
-inline bool tangent(const Cloud& c, int i, int step, bool has_minus, bool has_plus, float tol,
-                    Eigen::Vector3f& t) {
-  const Eigen::Vector3f& p = c.points[i];
-  const bool ok_plus = has_plus && c.valid(i + step) && std::abs(c.points[i + step].z() - p.z()) < tol;
-  const bool ok_minus = has_minus && c.valid(i - step) && std::abs(p.z() - c.points[i - step].z()) < tol;
-  if (ok_plus && ok_minus) {
-    t = c.points[i + step] - c.points[i - step];
-  } else if (ok_plus) {
-    t = 2.0f * (c.points[i + step] - p);
-  } else if (ok_minus) {
-    t = 2.0f * (p - c.points[i - step]);
-  } else {
-    return false;
-  }
-  return true;
-}
 
 }  // namespace
 
@@ -70,55 +47,84 @@ void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
 
   // Separable box filter over per-pixel tangents, streamed row by row: each image row's tangents
   // are summed horizontally into a ring of 2h+2 rows, and `acc` slides over the ring vertically,
-  // so the working set stays in cache (no full-image temporaries).
+  // so the working set stays in cache (no full-image temporaries). A pixel's eight channels (du xyz,
+  // dv xyz, du count, dv count) are adjacent.
+  constexpr int C = 8;
+  const std::size_t Wc = static_cast<std::size_t>(W);
   const int ring_rows = 2 * h + 2;
-  std::vector<Channels> line(static_cast<std::size_t>(W));
-  std::vector<Channels> ring(static_cast<std::size_t>(ring_rows) * W);
-  std::vector<Channels> acc(static_cast<std::size_t>(W), Channels{});
+  static thread_local std::vector<float> line, ring, acc;  // reused between frames (see features.cpp)
+  line.assign(C * Wc, 0.0f);
+  ring.resize(static_cast<std::size_t>(ring_rows) * C * Wc);
+  acc.assign(C * Wc, 0.0f);
+  const Eigen::Vector3f* points = cloud.points.data();
   const auto horizontal_row = [&](int v) {
+    float* L = line.data();
+    const Eigen::Vector3f* row = points + static_cast<std::size_t>(v) * Wc;
+    const Eigen::Vector3f* up = v - h >= 0 ? row - static_cast<std::size_t>(h) * Wc : nullptr;
+    const Eigen::Vector3f* down = v + h < H ? row + static_cast<std::size_t>(h) * Wc : nullptr;
     for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      Channels& ch = line[u];
-      ch.fill(0.0f);
-      if (!cloud.valid(i)) continue;
-      const float tol = jump_tolerance(cloud.points[i].z(), ifx, h);
-      Eigen::Vector3f t;
-      if (tangent(cloud, i, h, u - h >= 0, u + h < W, tol, t)) {
-        ch[0] = t.x(); ch[1] = t.y(); ch[2] = t.z(); ch[6] = 1.0f;
+      // A tangent over `h` pixels each way, one-sided next to a jump or a hole so normals reach
+      // up to an object's silhouette. A missing point has z = NaN, which fails every |Δz| < tol
+      // test (tol is NaN too at a missing pixel), so no separate validity test is needed.
+      const Eigen::Vector3f& p = row[u];
+      const float z = p.z();
+      const float tol = jump_tolerance(z, ifx, h);
+      {
+        const bool okp = u + h < W && std::abs(row[u + h].z() - z) < tol;
+        const bool okm = u - h >= 0 && std::abs(z - row[u - h].z()) < tol;
+        const Eigen::Vector3f& a = okp ? row[u + h] : p;
+        const Eigen::Vector3f& b = okm ? row[u - h] : p;
+        const bool any = okp || okm;
+        const float sc = okp && okm ? 1.0f : 2.0f;
+        L[u * C + 0] = any ? sc * (a.x() - b.x()) : 0.0f;
+        L[u * C + 1] = any ? sc * (a.y() - b.y()) : 0.0f;
+        L[u * C + 2] = any ? sc * (a.z() - b.z()) : 0.0f;
+        L[u * C + 6] = any ? 1.0f : 0.0f;
       }
-      if (tangent(cloud, i, h * W, v - h >= 0, v + h < H, tol, t)) {
-        ch[3] = t.x(); ch[4] = t.y(); ch[5] = t.z(); ch[7] = 1.0f;
+      {
+        const bool okp = down != nullptr && std::abs(down[u].z() - z) < tol;
+        const bool okm = up != nullptr && std::abs(z - up[u].z()) < tol;
+        const Eigen::Vector3f& a = okp ? down[u] : p;
+        const Eigen::Vector3f& b = okm ? up[u] : p;
+        const bool any = okp || okm;
+        const float sc = okp && okm ? 1.0f : 2.0f;
+        L[u * C + 3] = any ? sc * (a.x() - b.x()) : 0.0f;
+        L[u * C + 4] = any ? sc * (a.y() - b.y()) : 0.0f;
+        L[u * C + 5] = any ? sc * (a.z() - b.z()) : 0.0f;
+        L[u * C + 7] = any ? 1.0f : 0.0f;
       }
     }
-    Channels* out = &ring[static_cast<std::size_t>(v % ring_rows) * W];
-    Channels s{};
+    // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
+    float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
+    float s[C] = {};
     for (int u = 0; u <= std::min(h, W - 1); ++u)
-      for (int k = 0; k < 8; ++k) s[k] += line[u][k];
+      for (int k = 0; k < C; ++k) s[k] += L[u * C + k];
     for (int u = 0; u < W; ++u) {
-      out[u] = s;
+      for (int k = 0; k < C; ++k) out[u * C + k] = s[k];
       if (u + h + 1 < W)
-        for (int k = 0; k < 8; ++k) s[k] += line[u + h + 1][k];
+        for (int k = 0; k < C; ++k) s[k] += L[(u + h + 1) * C + k];
       if (u - h >= 0)
-        for (int k = 0; k < 8; ++k) s[k] -= line[u - h][k];
+        for (int k = 0; k < C; ++k) s[k] -= L[(u - h) * C + k];
     }
   };
   const auto add_row = [&](int v, float sign) {
-    const Channels* row = &ring[static_cast<std::size_t>(v % ring_rows) * W];
-    for (int u = 0; u < W; ++u)
-      for (int k = 0; k < 8; ++k) acc[u][k] += sign * row[u][k];
+    const float* row = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
+    float* a = acc.data();
+    for (std::size_t k = 0; k < C * Wc; ++k) a[k] += sign * row[k];
   };
   for (int v = 0; v <= std::min(h, H - 1); ++v) {
     horizontal_row(v);
     add_row(v, 1.0f);
   }
   const float min_count = static_cast<float>((h + 1) * (h + 1));  // a quarter window or more
+  const float* a = acc.data();
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const int i = v * W + u;
-      const Channels& s = acc[u];
       cloud.normals[i] = Eigen::Vector3f(kNaN, kNaN, kNaN);
-      if (!cloud.valid(i) || s[6] < min_count || s[7] < min_count) continue;
-      const Eigen::Vector3f du(s[0], s[1], s[2]), dv(s[3], s[4], s[5]);
+      if (!cloud.valid(i) || a[u * C + 6] < min_count || a[u * C + 7] < min_count) continue;
+      const Eigen::Vector3f du(a[u * C + 0], a[u * C + 1], a[u * C + 2]);
+      const Eigen::Vector3f dv(a[u * C + 3], a[u * C + 4], a[u * C + 5]);
       Eigen::Vector3f nrm = du.cross(dv);
       const float len = nrm.norm();
       if (!(len > 1e-12f)) continue;
@@ -145,7 +151,7 @@ std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const Cam
   detail::Cloud cloud;
   detail::back_project(depth, intrinsics, cloud);
   detail::compute_normals(cloud, intrinsics, half_window);
-  return std::move(cloud.normals);
+  return std::vector<Eigen::Vector3f>(cloud.normals.begin(), cloud.normals.end());
 }
 
 }  // namespace binpick::recognition

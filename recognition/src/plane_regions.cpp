@@ -71,21 +71,31 @@ bool is_curved(const Cloud& cloud, const int* px, int count, const Eigen::Vector
   }
   if (!(scale > 0.0)) return false;
   using Vector6d = Eigen::Matrix<double, 6, 1>;
-  Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
-  Vector6d rhs = Vector6d::Zero();
+  // Normal equations summed by hand (upper triangle, 21 terms): Eigen's 6×6 rankUpdate is not
+  // inlined and was a visible share of the plane stage.
+  double A[21] = {};
+  double g[6] = {};
   double shh = 0.0;
   int used = 0;
+  const double inv_scale = 1.0 / scale;
   for (int k = 0; k < count; k += stride, ++used) {
     const Eigen::Vector3d p = cloud.points[px[k]].cast<double>();
     const Eigen::Vector3d q = p - c;
-    const double x = q.dot(e1) / scale, y = q.dot(e2) / scale, h = n.dot(p) - d;
-    Vector6d row;
-    row << x * x, x * y, y * y, x, y, 1.0;
-    M.selfadjointView<Eigen::Lower>().rankUpdate(row);
-    rhs += row * h;
+    const double x = q.dot(e1) * inv_scale, y = q.dot(e2) * inv_scale, h = n.dot(p) - d;
+    const double row[6] = {x * x, x * y, y * y, x, y, 1.0};
+    int t = 0;
+    for (int a = 0; a < 6; ++a) {
+      g[a] += row[a] * h;
+      for (int b = a; b < 6; ++b) A[t++] += row[a] * row[b];
+    }
     shh += h * h;
   }
-  M = M.selfadjointView<Eigen::Lower>();
+  Eigen::Matrix<double, 6, 6> M;
+  Vector6d rhs;
+  for (int a = 0, t = 0; a < 6; ++a) {
+    rhs(a) = g[a];
+    for (int b = a; b < 6; ++b, ++t) M(a, b) = M(b, a) = A[t];
+  }
   const Eigen::LDLT<Eigen::Matrix<double, 6, 6>> ldlt(M);
   if (ldlt.info() != Eigen::Success) return false;
   const Vector6d coef = ldlt.solve(rhs);
@@ -181,7 +191,7 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   });
 
   // 2. Region growing. `order` holds every region's pixels, one contiguous run per region.
-  static thread_local std::vector<int> order;  // reused between frames (see features.cpp)
+  static thread_local ImageBuffer<int> order;  // reused between frames (see features.cpp)
   order.clear();
   order.reserve(static_cast<std::size_t>(N));
   std::vector<Region> regions;
@@ -265,19 +275,20 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   // 3. Boundary pixels (smoothed normals bend there) go to the nearest adjacent plane within the
   // distance tolerance, one synchronous ring per pass, as far as the normal window reaches.
   {
-    static thread_local std::vector<int> stamp, frontier, next;
+    static thread_local ImageBuffer<int> stamp;
+    static thread_local std::vector<int> frontier, next;
     stamp.assign(static_cast<std::size_t>(N), -1);
     frontier.clear();
     std::vector<std::pair<int, int>> assign;
-    for (int i = 0; i < N; ++i) {
-      if (label[i] != kFree || !cloud.valid(i)) continue;
-      const int v = pix.row(i), u = i - v * W;
-      if ((u > 0 && label[i - 1] >= 0) || (u + 1 < W && label[i + 1] >= 0) || (v > 0 && label[i - W] >= 0) ||
-          (v + 1 < H && label[i + W] >= 0)) {
-        frontier.push_back(i);
-        stamp[i] = 0;
+    for (int v = 0; v < H; ++v)
+      for (int u = 0, i = v * W; u < W; ++u, ++i) {
+        if (label[i] != kFree || !cloud.valid(i)) continue;
+        if ((u > 0 && label[i - 1] >= 0) || (u + 1 < W && label[i + 1] >= 0) || (v > 0 && label[i - W] >= 0) ||
+            (v + 1 < H && label[i + W] >= 0)) {
+          frontier.push_back(i);
+          stamp[i] = 0;
+        }
       }
-    }
     const int passes = 2 * normal_half_window + 1;
     for (int pass = 0; pass < passes && !frontier.empty(); ++pass) {
       assign.clear();
@@ -376,25 +387,43 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   }
   for (int r = 0; r < R; ++r) final_id[r] = final_id[find(r)];
 
+  // Area: a pixel's footprint on its plane is z²/(fx·fy·|n·ray|) with z = offset/(n·ray). Summed
+  // over runs of one label along a row, so the per-plane bookkeeping happens once per run.
   const double ifxy = 1.0 / (K.fx * K.fy);
+  std::vector<double> ray_x(static_cast<std::size_t>(W));
+  for (int u = 0; u < W; ++u) ray_x[u] = (u - K.cx) / K.fx;
   std::vector<std::vector<std::array<int, 3>>> rows(planes.size());  // (v, u_min, u_max)
   for (int v = 0; v < H; ++v) {
     const double rv = (v - K.cy) / K.fy;
-    for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      if (label[i] < 0) continue;
-      const int id = final_id[label[i]];
-      label[i] = id;
-      if (id < 0) continue;
+    int* row = label.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W;) {
+      if (row[u] < 0) {
+        ++u;
+        continue;
+      }
+      const int id = final_id[row[u]];
+      row[u] = id;
+      if (id < 0) {
+        ++u;
+        continue;
+      }
       ScenePlane& plane = planes[id];
-      const Eigen::Vector3d ray((u - K.cx) / K.fx, rv, 1.0);
-      const double nr = std::min(-0.05, plane.normal_C.dot(ray));  // n·ray < 0 seen from the front
-      const double z = plane.offset / nr;
-      plane.area += z * z * ifxy / std::abs(nr);
-      ++plane.pixel_count;
+      const double nx = plane.normal_C.x(), base = plane.normal_C.y() * rv + plane.normal_C.z();
+      double s = 0.0;
+      int end = u;
+      for (;;) {
+        const double nr = std::min(-0.05, nx * ray_x[end] + base);  // n·ray < 0 seen from the front
+        s += 1.0 / (nr * nr * std::abs(nr));
+        ++end;
+        if (end >= W || row[end] < 0 || final_id[row[end]] != id) break;
+        row[end] = id;
+      }
+      plane.area += plane.offset * plane.offset * ifxy * s;
+      plane.pixel_count += end - u;
       auto& rr = rows[id];
-      if (rr.empty() || rr.back()[0] != v) rr.push_back({v, u, u});
-      else rr.back()[2] = u;
+      if (rr.empty() || rr.back()[0] != v) rr.push_back({v, u, end - 1});
+      else rr.back()[2] = end - 1;
+      u = end;
     }
   }
 

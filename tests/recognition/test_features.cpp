@@ -186,6 +186,26 @@ TEST_F(FeaturesTest, NoisyCylinderStillFits) {
   EXPECT_NEAR(f.cylinders[0].radius, 0.02, 0.001);
 }
 
+// A large patch (thousands of pixels): the start and the trimming rounds run on a subsample, the
+// last refinement on every inlier, so radius, axis and RMS must still be those of the whole patch.
+TEST_F(FeaturesTest, LargeNoisyCylinderKeepsItsRadiusAndNoise) {
+  RaycastScene scene;
+  const Cylinder cyl{Vector3d(0.0, 0.01, 0.9), Vector3d(0.9, -0.4, 0.15).normalized(), 0.03, 0.08};
+  scene.cylinders.push_back(cyl);
+  scene.planes.push_back(InfinitePlane{Vector3d(0, 0, -1), -1.0});
+  Rng rng = make_rng(11, 0, "features-large-cylinder");
+  const double sigma = 0.0005;
+  const SceneFeatures f = extract_features(render(scene, K, sigma, &rng), K, params);
+  ASSERT_EQ(f.cylinders.size(), 1u);
+  const SceneCylinder& c = f.cylinders[0];
+  EXPECT_GT(c.pixel_count, 5000);
+  EXPECT_LT(line_angle(c.axis_C, cyl.axis), 1.0 * kDeg);
+  EXPECT_NEAR(c.radius, 0.03, 0.0006);
+  EXPECT_NEAR(c.rms, sigma, 0.3 * sigma);  // range noise along the ray, seen across the surface
+  const Vector3d off = c.center_C - cyl.center;
+  EXPECT_LT((off - off.dot(cyl.axis) * cyl.axis).norm(), 0.001);
+}
+
 TEST_F(FeaturesTest, NoiseDoesNotFragmentA50mmFace) {
   RaycastScene scene;
   scene.boxes.push_back(Box{Eigen::Matrix3d::Identity(), Vector3d(0.0, 0.0, 0.975), Vector3d(0.025, 0.025, 0.025)});

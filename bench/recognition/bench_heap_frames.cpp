@@ -1,0 +1,87 @@
+// Speed of extract_features() on rendered heap frames (physics-dropped castings, real sensor
+// presets), which the synthetic scenes of bench_features.cpp only approximate. The frames come from
+// a folder of `binpick render` outputs (<dir>/<name>/{depth.png,camera.json}, e.g. the cache of
+// heap_recall.py) named by BINPICK_BENCH_FRAMES; without it the benchmark is skipped.
+#include "binpick/core/depth_image.hpp"
+#include "binpick/recognition/features.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Frame {
+  binpick::DepthImage depth;
+  binpick::CameraIntrinsics intrinsics;
+};
+
+const std::vector<Frame>& frames() {
+  static const std::vector<Frame> all = [] {
+    std::vector<Frame> out;
+    const char* dir = std::getenv("BINPICK_BENCH_FRAMES");
+    if (dir == nullptr || !std::filesystem::is_directory(dir)) return out;
+    std::vector<std::filesystem::path> folders;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (std::filesystem::exists(e.path() / "depth.png") && std::filesystem::exists(e.path() / "camera.json"))
+        folders.push_back(e.path());
+    std::sort(folders.begin(), folders.end());
+    for (const auto& f : folders) {
+      const binpick::CameraFile cam = binpick::read_camera_json(f / "camera.json");
+      out.push_back({binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics});
+    }
+    return out;
+  }();
+  return all;
+}
+
+void BM_ExtractFeaturesHeapFrames(benchmark::State& state) {
+  const std::vector<Frame>& all = frames();
+  if (all.empty()) {
+    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+    return;
+  }
+  const binpick::RecognitionParams params;
+  std::vector<double> normals(all.size()), regions(all.size());
+  double planes = 0.0, cylinders = 0.0;
+  std::size_t runs = 0;
+  for (auto _ : state) {
+    planes = cylinders = 0.0;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      const auto f = binpick::recognition::extract_features(all[k].depth, all[k].intrinsics, params);
+      benchmark::DoNotOptimize(f.planes.data());
+      normals[k] += f.normals_ms;
+      regions[k] += f.regions_ms;
+      planes += static_cast<double>(f.planes.size());
+      cylinders += static_cast<double>(f.cylinders.size());
+    }
+    ++runs;
+  }
+  // Per-frame medians: a frame's mean over the runs, then the median over frames.
+  std::vector<double> total(all.size());
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    normals[k] /= static_cast<double>(runs);
+    regions[k] /= static_cast<double>(runs);
+    total[k] = normals[k] + regions[k];
+  }
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double n = static_cast<double>(all.size());
+  state.counters["frames"] = n;
+  state.counters["normals_ms_med"] = median(normals);
+  state.counters["regions_ms_med"] = median(regions);
+  state.counters["total_ms_med"] = median(total);
+  state.counters["total_ms_max"] = *std::max_element(total.begin(), total.end());
+  state.counters["planes_per_frame"] = planes / n;
+  state.counters["cylinders_per_frame"] = cylinders / n;
+}
+
+}  // namespace
+
+BENCHMARK(BM_ExtractFeaturesHeapFrames)->Unit(benchmark::kMillisecond);
