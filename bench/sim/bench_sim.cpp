@@ -1,5 +1,5 @@
-// Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts, the paper-sim layout,
-// and one pick execution (sweep + lift + resettle) on a settled pile of 20.
+// Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts and project castings,
+// the paper-sim layout, and one pick execution (sweep + lift + resettle) on a settled pile of 20.
 #include "binpick/core/model_io.hpp"
 #include "binpick/sim/world.hpp"
 
@@ -49,7 +49,8 @@ BENCHMARK(BM_HeapDropAndSettle)->Arg(20)->Iterations(4)->Unit(benchmark::kMillis
 BENCHMARK(BM_HeapDropAndSettle)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeapDropAndSettle)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
 
-/// The project's casting model (models/casting), when it loads.
+/// The project's casting model (models/casting), when it loads. 100 of them (18 dm^3 of solid)
+/// exceed half the default 0.40 x 0.30 x 0.20 m bin, so that case uses a 0.50 x 0.40 x 0.30 m bin.
 void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);
   const std::filesystem::path file = std::filesystem::path(__FILE__).parent_path() / "../../models/casting/casting.yaml";
@@ -60,9 +61,11 @@ void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
-  const Scene scene = sim_test::make_scene(static_cast<int>(state.range(0)));
+  const int n = static_cast<int>(state.range(0));
+  Scene scene = sim_test::make_scene(n);
+  if (n > 50) scene.bin.inner_size = {0.50, 0.40, 0.30};
   std::uint64_t trial = 0;
-  double sim_time = 0, steps = 0, settled = 0;
+  double sim_time = 0, steps = 0, settled = 0, moving = 0, pen = 0;
   for (auto _ : state) {
     sim::World world(scene, {casting});
     Rng rng = make_rng(1, trial++, "drop");
@@ -70,14 +73,19 @@ void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
     sim_time += r.settle_time;
     steps += r.steps;
     settled += r.settled ? 1 : 0;
+    moving += static_cast<double>(r.still_moving.size());
+    pen = std::max(pen, world.contact_stats().max_penetration);
   }
   const double iters = static_cast<double>(state.iterations());
   state.counters["sim_s"] = sim_time / iters;
   state.counters["steps"] = steps / iters;
   state.counters["settled_frac"] = settled / iters;
+  state.counters["still_moving"] = moving / iters;
+  state.counters["max_pen_mm"] = 1000.0 * pen;
 }
 BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(20)->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 void BM_PaperSimLayout(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);

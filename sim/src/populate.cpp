@@ -1,6 +1,7 @@
 // The three layouts of World::populate (heap, paper-sim, explicit).
 #include "binpick/core/error.hpp"
 #include "binpick/sim/stable_poses.hpp"
+#include "bullet_conversions.hpp"
 #include "world_impl.hpp"
 
 #include <Eigen/Geometry>
@@ -10,6 +11,8 @@
 #include <cmath>
 
 namespace binpick::sim {
+
+using sim_detail::to_eigen;
 
 namespace {
 
@@ -61,32 +64,82 @@ SettleReport World::Impl::populate_heap(Rng& rng) {
   const DropParams& d = scene.drop;
   const double gap = 0.005;
   int total_steps = 0;
+  const auto advance = [&](int n) {
+    for (int s = 0; s < n; ++s) {
+      step();
+      ++total_steps;
+      remove_escaped(report.left_bin);
+    }
+  };
+  // Bodies already in the world as world boxes (conservative: the compound's box, with margin).
+  const auto occupied = [&] {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> boxes;
+    for (const auto& b : bodies) {
+      if (!b.rigid) continue;
+      btVector3 lo, hi;
+      b.rigid->getAabb(lo, hi);
+      boxes.emplace_back(to_eigen(lo), to_eigen(hi));
+    }
+    return boxes;
+  };
+  // Streamed spawn: every object starts at rest with the bottom of its box at `base` (one layer),
+  // and when that layer is full the world steps until the bodies below have fallen out of it. A
+  // layered spawn (stacking layers up to a metre above the bin) gives impacts of 4-5 m/s, i.e.
+  // 2 cm of travel per step: thin parts then sink deep into each other and stay interlocked.
+  const double fall_chunk = 0.025;    // s stepped when the spawn layer is full
+  const double max_layer_wait = 1.0;  // s: then the pile reaches the layer; stack above it
   for (std::size_t first = 0; first < order.size(); first += static_cast<std::size_t>(d.wave_size)) {
     const std::size_t last = std::min(order.size(), first + static_cast<std::size_t>(d.wave_size));
-    // Spawn above both the drop height and the current pile: collision-free with the pile by
-    // construction, and against this wave by bounding spheres.
+    // Above both the drop height and the pile so far: collision-free with the pile by construction.
     const double base = std::max(d.drop_height, pile_top() + gap);
-    std::vector<std::pair<Eigen::Vector3d, double>> spheres;
     double highest = base;
+    // Once the layer stayed full for max_layer_wait, the rest of the wave stacks (no more waits).
+    bool stack = false;
     for (std::size_t i = first; i < last; ++i) {
-      const double r = shapes[static_cast<std::size_t>(order[i])].bounding_radius;
+      const ModelShape& shape = shapes[static_cast<std::size_t>(order[i])];
+      const double r = shape.bounding_radius;
       bool placed = false;
-      for (int layer = 0; layer < 20 && !placed; ++layer) {
-        for (int attempt = 0; attempt < 40 && !placed; ++attempt) {
-          const Eigen::Vector3d c(uniform(rng, -0.5 * in.x() + r, 0.5 * in.x() - r), uniform(rng, -0.5 * in.y() + r, 0.5 * in.y() - r),
-                                  base + r + layer * (2.0 * r + gap));
-          const bool free = std::none_of(spheres.begin(), spheres.end(), [&](const auto& s) { return (s.first - c).norm() < s.second + r + gap; });
-          if (!free) continue;
-          const Eigen::Matrix3d R_WB = uniform_rotation(rng);
-          spheres.emplace_back(c, r);
-          highest = std::max(highest, c.z());
-          // Place the centre of mass at c: X_WO = X_WB * X_BO.
-          Pose X_WB = Pose::Identity();
-          X_WB.linear() = R_WB;
-          X_WB.translation() = c;
-          spawn(static_cast<int>(i), X_WB * shapes[static_cast<std::size_t>(order[i])].X_BO);
-          placed = true;
+      double waited = 0.0;
+      while (!placed) {
+        stack = stack || waited >= max_layer_wait;
+        const auto boxes = occupied();
+        for (int layer = 0; layer < (stack ? 20 : 1) && !placed; ++layer) {
+          for (int attempt = 0; attempt < 40 && !placed; ++attempt) {
+            const Eigen::Matrix3d R_WB = uniform_rotation(rng);
+            // The box of the rotated hull about the centre of mass, exact for this orientation.
+            Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e9), hi = Eigen::Vector3d::Constant(-1e9);
+            for (const auto& p_O : shape.points_O) {
+              const Eigen::Vector3d p = R_WB * (shape.X_BO * p_O);
+              lo = lo.cwiseMin(p);
+              hi = hi.cwiseMax(p);
+            }
+            const double m = d.margin + gap;
+            const auto span = [&](double half_in, double l, double h) {
+              // Centre range keeping the box inside the bin footprint (centred when it is wider).
+              const double a = -half_in - l + m, b = half_in - h - m;
+              return a <= b ? std::make_pair(a, b) : std::make_pair(0.5 * (a + b), 0.5 * (a + b));
+            };
+            const auto [x0, x1] = span(0.5 * in.x(), lo.x(), hi.x());
+            const auto [y0, y1] = span(0.5 * in.y(), lo.y(), hi.y());
+            const Eigen::Vector3d c(uniform(rng, x0, x1), uniform(rng, y0, y1), base - lo.z() + m + layer * (2.0 * r + gap));
+            const Eigen::Vector3d box_lo = c + lo - Eigen::Vector3d::Constant(m), box_hi = c + hi + Eigen::Vector3d::Constant(m);
+            const bool free = std::none_of(boxes.begin(), boxes.end(), [&](const auto& b) {
+              return (box_lo.array() <= b.second.array()).all() && (b.first.array() <= box_hi.array()).all();
+            });
+            if (!free) continue;
+            highest = std::max(highest, c.z());
+            // Place the centre of mass at c: X_WO = X_WB * X_BO.
+            Pose X_WB = Pose::Identity();
+            X_WB.linear() = R_WB;
+            X_WB.translation() = c;
+            spawn(static_cast<int>(i), X_WB * shape.X_BO);
+            placed = true;
+          }
         }
+        if (placed || stack) break;
+        const int n = static_cast<int>(std::ceil(fall_chunk / d.time_step));
+        advance(n);
+        waited += n * d.time_step;
       }
       if (!placed) {
         ++report.overflow;
@@ -96,11 +149,7 @@ SettleReport World::Impl::populate_heap(Rng& rng) {
     if (last == order.size()) break;
     // Let the wave fall to the pile before the next one: free-fall time from the highest spawn.
     const double fall = std::sqrt(2.0 * std::max(0.0, highest) / 9.81) + 0.15;
-    for (int s = 0, n = static_cast<int>(std::ceil(fall / d.time_step)); s < n; ++s) {
-      step();
-      ++total_steps;
-      remove_escaped(report.left_bin);
-    }
+    advance(static_cast<int>(std::ceil(fall / d.time_step)));
   }
   SettleReport final_report = settle();
   final_report.left_bin.insert(final_report.left_bin.end(), report.left_bin.begin(), report.left_bin.end());

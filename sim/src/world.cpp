@@ -4,6 +4,7 @@
 #include "binpick/core/mesh.hpp"
 #include "binpick/sim/convex_hull.hpp"
 #include "binpick/sim/decomposition.hpp"
+#include "binpick/sim/primitive_fit.hpp"
 #include "bullet_conversions.hpp"
 #include "world_impl.hpp"
 
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <sstream>
 
 namespace binpick::sim {
@@ -33,6 +35,9 @@ namespace {
 
 constexpr btScalar kLinearDamping = 0.05f;
 constexpr btScalar kAngularDamping = 0.1f;
+/// A part within 0.2 mm of a box or cylinder is simulated as one: a fifth of the collision margin,
+/// far below what the range finder or the grasp tolerances resolve.
+constexpr double kPrimitiveTolerance = 0.0002;
 
 std::string scene_label(const Scene& scene) { return scene.source.empty() ? std::string("scene '") + scene.name + "'" : scene.source.string(); }
 
@@ -120,6 +125,20 @@ ModelShape build_shape(const ObjectModel& model, const DropParams& drop) {
       points_B.push_back(shape.X_BO * p);
       shape.bounding_radius = std::max(shape.bounding_radius, points_B.back().norm());
     }
+    // A part that is a box becomes a btBoxShape: box-box pairs (with the box bin too) get Bullet's
+    // dedicated collider (up to 4 points at once, no GJK). Its margin is inside the given size,
+    // like the hulls'. Cylinders stay hulls, measured: a btCylinderShapeX makes a step 20-25 %
+    // cheaper, but its GJK contacts come one point at a time and a true cylinder rolls where the
+    // faceted hull rests: 100 project castings then took 2824 and > 3000 steps (one seed not
+    // settled, 70 bodies moving) against 1818 and 1272 with the hull.
+    const PrimitiveFit fit = fit_primitive(part.vertices, kPrimitiveTolerance);
+    if (fit.kind == PrimitiveFit::kBox) {
+      auto child = std::make_unique<btBoxShape>(to_bt(fit.half_extents));
+      child->setMargin(static_cast<btScalar>(std::min(drop.margin, 0.5 * fit.half_extents.minCoeff())));
+      shape.compound->addChildShape(to_bt(shape.X_BO * fit.X_AP), child.get());
+      shape.children.push_back(std::move(child));
+      continue;
+    }
     // Shrink by the margin so that hull + margin = the true surface. In the object frame: the
     // model's faces are usually axis-aligned there, so float round-off does not split vertices.
     TriangleMesh shrunk = margin_hull(part.vertices, drop.margin);
@@ -177,6 +196,8 @@ World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : s
     object->setRestitution(static_cast<btScalar>(scene.drop.restitution));
     object->setUserIndex(static_cast<int>(bin_objects.size()));
     object->setUserIndex2(kKindBin);
+    // Asleep like a static rigid body: pairs of the bin and frozen (asleep) bodies are skipped.
+    object->setActivationState(ISLAND_SLEEPING);
     world.addCollisionObject(object.get(), kGroupBin, kGroupObject | kGroupGripper);
     bin_shapes.push_back(std::move(shape));
     bin_objects.push_back(std::move(object));
@@ -268,8 +289,11 @@ void World::Impl::remove(int id) {
   Body& b = bodies[static_cast<std::size_t>(id)];
   if (!b.rigid) return;
   b.last_X_WO = X_WO(b);
+  thaw(b);
   world.removeRigidBody(b.rigid.get());
   b.rigid.reset();
+  // The pile changed under the frozen bodies too.
+  thaw_all();
   // Bodies resting on the removed one may be asleep; Bullet would leave them floating.
   activate_all();
 }
@@ -302,6 +326,134 @@ void World::Impl::activate_all() {
   }
 }
 
+void World::Impl::freeze(Body& b) {
+  if (b.frozen || !b.rigid) return;
+  b.frozen = true;
+  btRigidBody& r = *b.rigid;
+  r.setLinearVelocity(btVector3(0, 0, 0));
+  r.setAngularVelocity(btVector3(0, 0, 0));
+  r.clearForces();
+  // Zero mass makes it static for the solver (a fixed partner) and the island manager (it joins
+  // no island, so the quiet pile is no longer one island with the bodies still moving on it).
+  r.setMassProps(0, btVector3(0, 0, 0));
+  r.updateInertiaTensor();
+  r.forceActivationState(ISLAND_SLEEPING);
+}
+
+void World::Impl::thaw(Body& b) {
+  if (!b.frozen || !b.rigid) return;
+  b.frozen = false;
+  const ModelShape& shape = shapes[static_cast<std::size_t>(b.model)];
+  btRigidBody& r = *b.rigid;
+  r.setMassProps(static_cast<btScalar>(shape.mass), shape.local_inertia);
+  r.updateInertiaTensor();
+  r.setLinearVelocity(btVector3(0, 0, 0));
+  r.setAngularVelocity(btVector3(0, 0, 0));
+  r.forceActivationState(ACTIVE_TAG);
+  r.setDeactivationTime(0);
+}
+
+void World::Impl::thaw_all() {
+  for (auto& b : bodies) thaw(b);
+}
+
+namespace {
+
+/// +1 when body 0 of the manifold rests on body 1, -1 for the reverse, 0 when neither (no point
+/// within 0.5 mm of touching, or a contact normal steeper than ~70° from vertical).
+int support_direction(const btPersistentManifold& manifold) {
+  btVector3 normal(0, 0, 0);
+  for (int c = 0; c < manifold.getNumContacts(); ++c) {
+    const btManifoldPoint& p = manifold.getContactPoint(c);
+    if (p.getDistance() < 0.0005f) normal += p.m_normalWorldOnB;  // points from body 1 towards body 0
+  }
+  if (normal.length2() == 0) return 0;
+  normal.normalize();
+  return normal.z() > 0.3f ? 1 : normal.z() < -0.3f ? -1 : 0;
+}
+
+}  // namespace
+
+void World::Impl::freeze_quiet(const std::vector<int>& movers) {
+  // Candidates: quiet bodies. A body resting on one that stays dynamic is no candidate (thaw_disturbed
+  // would thaw it at once), which can remove the bodies resting on it in turn: repeat to the end.
+  std::vector<char> candidate(bodies.size(), 0);
+  for (const auto& b : bodies) candidate[static_cast<std::size_t>(b.id)] = b.rigid && !b.frozen && !std::binary_search(movers.begin(), movers.end(), b.id);
+  std::vector<std::pair<int, int>> rests;  // (upper, lower)
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold.getBody0();
+    const btCollisionObject* b = manifold.getBody1();
+    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
+    const int dir = support_direction(manifold);
+    if (dir > 0) rests.emplace_back(a->getUserIndex(), b->getUserIndex());
+    if (dir < 0) rests.emplace_back(b->getUserIndex(), a->getUserIndex());
+  }
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const auto& [upper, lower] : rests) {
+      const auto u = static_cast<std::size_t>(upper), l = static_cast<std::size_t>(lower);
+      if (candidate[u] && !candidate[l] && !bodies[l].frozen) {
+        candidate[u] = 0;
+        changed = true;
+      }
+    }
+  }
+  for (auto& b : bodies) {
+    if (candidate[static_cast<std::size_t>(b.id)]) freeze(b);
+  }
+}
+
+void World::Impl::thaw_disturbed() {
+  const double g_dt = 9.81 * scene.drop.time_step;
+  std::vector<int> wake;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold.getBody0();
+    const btCollisionObject* b = manifold.getBody1();
+    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject || manifold.getNumContacts() == 0) continue;
+    const Body& ba = bodies[static_cast<std::size_t>(a->getUserIndex())];
+    const Body& bb = bodies[static_cast<std::size_t>(b->getUserIndex())];
+    if (ba.frozen == bb.frozen) continue;
+    const Body& frozen = ba.frozen ? ba : bb;
+    const Body& active = ba.frozen ? bb : ba;
+    // Supported by a body that moves: it would follow it.
+    const int dir = support_direction(manifold);
+    bool disturbed = ba.frozen ? dir > 0 : dir < 0;
+    // Pushed harder than the mover's own weight (an impact, not a body resting or creeping on it).
+    double impulse = 0.0;
+    for (int c = 0; c < manifold.getNumContacts(); ++c) impulse += manifold.getContactPoint(c).getAppliedImpulse();
+    disturbed = disturbed || impulse > 2.0 * shapes[static_cast<std::size_t>(active.model)].mass * g_dt;
+    if (disturbed) wake.push_back(frozen.id);
+  }
+  for (int id : wake) thaw(bodies[static_cast<std::size_t>(id)]);
+}
+
+void World::Impl::thaw_threatened() {
+  // Faster than this at its extremity a body falls (after 13 mm of free fall) or tumbles; a body
+  // creeping or rocking on the pile does not thaw its neighbours (measured: at 0.1 m/s piles of
+  // 50 and 100 castings took ~10-60 % more steps, thawed bodies disturbing the next ones).
+  constexpr double kImpactSpeed = 0.5;
+  const auto fast = [&](const Body& b) {
+    const btRigidBody& r = *b.rigid;
+    return r.getLinearVelocity().length() + r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius > kImpactSpeed;
+  };
+  btOverlappingPairCache* cache = broadphase.getOverlappingPairCache();
+  std::vector<int> wake;
+  // The broadphase pairs: boxes fattened by the contact threshold and this step's predicted motion.
+  for (int p = 0; p < cache->getNumOverlappingPairs(); ++p) {
+    const btBroadphasePair& pair = cache->getOverlappingPairArray()[p];
+    const auto* a = static_cast<const btCollisionObject*>(pair.m_pProxy0->m_clientObject);
+    const auto* b = static_cast<const btCollisionObject*>(pair.m_pProxy1->m_clientObject);
+    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
+    const Body& ba = bodies[static_cast<std::size_t>(a->getUserIndex())];
+    const Body& bb = bodies[static_cast<std::size_t>(b->getUserIndex())];
+    if (!ba.rigid || !bb.rigid || ba.frozen == bb.frozen) continue;
+    if (fast(ba.frozen ? bb : ba)) wake.push_back(ba.frozen ? ba.id : bb.id);
+  }
+  for (int id : wake) thaw(bodies[static_cast<std::size_t>(id)]);
+}
+
 SettleReport World::Impl::settle() {
   SettleReport report;
   activate_all();
@@ -309,6 +461,17 @@ SettleReport World::Impl::settle() {
   const int max_steps = static_cast<int>(std::ceil(d.max_time / d.time_step));
   const int window_steps = std::max(1, static_cast<int>(std::ceil(d.settle_window / d.time_step)));
   const double window = window_steps * d.time_step;
+  // The window slides: poses are kept every `stride` steps and each checkpoint compares the
+  // present with the pose one window ago, so the pile counts as settled one window after its last
+  // motion, not up to two windows (back-to-back windows wait for the next window boundary).
+  int slices = 1;
+  for (int s : {6, 5, 4, 3, 2}) {
+    if (window_steps % s == 0) {
+      slices = s;
+      break;
+    }
+  }
+  const int stride = window_steps / slices;
   // Motion over a window, not instantaneous velocity: resting contacts in Bullet keep a small
   // limit-cycle jiggle (velocity above the thresholds, no net motion) that must count as settled.
   const auto poses = [&] {
@@ -326,50 +489,63 @@ SettleReport World::Impl::settle() {
     const double angle = q.getAngle();
     return dp > d.settle_linear * window || std::min(angle, 2 * M_PI - angle) > d.settle_angular * window;
   };
-  std::vector<btTransform> window_start = poses();
-  int since_window = 0;
+  // history.front() is the pose one window before history.back() once it holds slices + 1 checkpoints.
+  std::deque<std::vector<btTransform>> history{poses()};
+  int since_checkpoint = 0;
+  std::vector<int> movers;  ///< ids that moved over the window at the last check
+  bool checked = false;
   while (report.steps < max_steps) {
+    thaw_threatened();
     step();
     ++report.steps;
-    ++since_window;
+    ++since_checkpoint;
+    thaw_disturbed();
     std::size_t before = report.left_bin.size();
     remove_escaped(report.left_bin);
     if (report.left_bin.size() != before) {
-      window_start = poses();
-      since_window = 0;
+      history.assign(1, poses());
+      since_checkpoint = 0;
+      checked = false;
       continue;
     }
-    if (since_window < window_steps) continue;
-    bool all_quiet = true;
-    for (std::size_t i = 0; i < bodies.size() && all_quiet; ++i) {
-      if (bodies[i].rigid && moved(i, window_start)) all_quiet = false;
+    if (since_checkpoint < stride) continue;
+    since_checkpoint = 0;
+    history.push_back(poses());
+    if (history.size() <= static_cast<std::size_t>(slices)) continue;
+    const std::vector<btTransform>& window_start = history.front();
+    movers.clear();
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      if (bodies[i].rigid && moved(i, window_start)) movers.push_back(bodies[i].id);
     }
+    checked = true;
     if (spdlog::should_log(spdlog::level::trace)) {
       // Where a slow settle spends its windows: how many bodies still move, how deep contacts are.
-      int moving = 0;
-      for (std::size_t i = 0; i < bodies.size(); ++i) moving += bodies[i].rigid && moved(i, window_start) ? 1 : 0;
+      const std::size_t moving = movers.size();
       double depth = 0.0;
       for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
         const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
         for (int c = 0; c < manifold->getNumContacts(); ++c) depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
       }
-      spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the window, deepest contact {:.2f} mm", time, moving, 1000.0 * depth);
+      spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the last window, deepest contact {:.2f} mm", time, moving, 1000.0 * depth);
     }
-    if (all_quiet) {
+    if (movers.empty()) {
       report.settled = true;
       break;
     }
-    window_start = poses();
-    since_window = 0;
+    // Per-body sleep: Bullet sleeps whole islands, and a pile is one island as long as any body
+    // on it still rocks, so every pair of the quiet pile was computed for the whole tail of the
+    // settle (most of its time); frozen bodies split the island and drop those pairs.
+    freeze_quiet(movers);
+    history.pop_front();
   }
+  thaw_all();
   if (!report.settled) {
-    for (std::size_t i = 0; i < bodies.size(); ++i) {
-      if (bodies[i].rigid && (since_window == 0 || moved(i, window_start))) {
-        const btRigidBody& r = *bodies[i].rigid;
-        if (since_window > 0 || r.getLinearVelocity().length() >= d.settle_linear || r.getAngularVelocity().length() >= d.settle_angular) {
-          report.still_moving.push_back(bodies[i].id);
-        }
-      }
+    // The movers of the last window check; without one (max_time shorter than a window, or a
+    // removal just before the end) the bodies above the thresholds now.
+    if (checked) report.still_moving = movers;
+    for (std::size_t i = 0; i < bodies.size() && !checked; ++i) {
+      const btRigidBody* r = bodies[i].rigid.get();
+      if (r && (r->getLinearVelocity().length() >= d.settle_linear || r->getAngularVelocity().length() >= d.settle_angular)) report.still_moving.push_back(bodies[i].id);
     }
     spdlog::warn("sim: {} bodies still moving after {} s", report.still_moving.size(), d.max_time);
   }
@@ -478,7 +654,17 @@ int World::hull_vertex_count(int model) const {
   require_input(model >= 0 && static_cast<std::size_t>(model) < impl_->shapes.size(),
                 "hull_vertex_count: model = " + std::to_string(model) + ": expected an index below " + std::to_string(impl_->shapes.size()));
   int count = 0;
-  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) count += child->getNumPoints();
+  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) {
+    if (child->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE) count += static_cast<const btConvexHullShape&>(*child).getNumPoints();
+  }
+  return count;
+}
+
+int World::primitive_part_count(int model) const {
+  require_input(model >= 0 && static_cast<std::size_t>(model) < impl_->shapes.size(),
+                "primitive_part_count: model = " + std::to_string(model) + ": expected an index below " + std::to_string(impl_->shapes.size()));
+  int count = 0;
+  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) count += child->getShapeType() != CONVEX_HULL_SHAPE_PROXYTYPE ? 1 : 0;
   return count;
 }
 

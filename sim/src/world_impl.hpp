@@ -20,7 +20,7 @@ enum ObjectKind : int { kKindObject = 0, kKindBin = 1, kKindGripper = 2 };
 /// The collision shape and mass properties of one model, shared by all its bodies. Body frame B:
 /// centre of mass and principal axes (Bullet requires it); X_OB locates it in the object frame.
 struct ModelShape {
-  std::vector<std::unique_ptr<btConvexHullShape>> children;
+  std::vector<std::unique_ptr<btConvexInternalShape>> children;  ///< hulls, or boxes (primitive_fit.hpp)
   std::unique_ptr<btCompoundShape> compound;
   Pose X_OB = Pose::Identity();
   Pose X_BO = Pose::Identity();
@@ -36,6 +36,7 @@ struct Body {
   int model = -1;
   std::unique_ptr<btRigidBody> rigid;  ///< null when removed or never spawned
   Pose last_X_WO = Pose::Identity();
+  bool frozen = false;  ///< settled and held fixed during settle() (see World::Impl::freeze)
 };
 
 struct World::Impl {
@@ -70,6 +71,19 @@ struct World::Impl {
   /// Removes bodies that left the bin, appending their ids.
   void remove_escaped(std::vector<int>& left_bin);
   void activate_all();
+  /// Holds a body that has settled fixed (zero mass: static, asleep) for the rest of a settle, so
+  /// the narrow phase skips its pairs with other frozen bodies and with the bin; thaw() restores it.
+  void freeze(Body& body);
+  void thaw(Body& body);
+  void thaw_all();
+  /// Freezes every body that was quiet over the last window (not in `movers`, sorted) and rests
+  /// only on the bin and on frozen or freezing bodies.
+  void freeze_quiet(const std::vector<int>& movers);
+  /// Thaws frozen bodies that a moving body now supports or pushes harder than it weighs.
+  void thaw_disturbed();
+  /// Thaws frozen bodies that a fast body may reach in the next step (before it hits them: a
+  /// fixed body would take the whole impact and the one hit would not move).
+  void thaw_threatened();
   SettleReport settle();
   /// Highest point of any body's AABB (the bin floor when empty).
   [[nodiscard]] double pile_top() const;

@@ -158,7 +158,9 @@ TEST(World, HeapRestsOnItselfWithoutInterpenetrating) {
   EXPECT_GT(stats.object_pairs, 0);
   EXPECT_LT(stats.max_penetration, 0.0015);
   EXPECT_LT(stats.max_bin_penetration, 0.0015);
-  EXPECT_EQ(w.hull_vertex_count(0), 40 + 8 + 8);  // the shrink welds split vertices back
+  // The cylinder's hull (the shrink welds split vertices back); base and rib are box shapes.
+  EXPECT_EQ(w.hull_vertex_count(0), 40);
+  EXPECT_EQ(w.primitive_part_count(0), 2);
 }
 
 TEST(World, FiftyCastingsSettleWithinMaxTime) {
@@ -188,6 +190,20 @@ TEST(World, HundredObjectsDropInWavesAndSettleOrReportTheMoving) {
   }
   const double top = w.ground_truth()[99].X_WO.translation().z();
   EXPECT_LT(top, scene.bin.inner_size.z());  // the last wave landed in the bin
+}
+
+TEST(World, SpawnLayerOnThePileStacksInsteadOfWaitingPerObject) {
+  // Drop height 0: the spawn layer is the floor, which the first objects never leave. The rest of
+  // the wave must stack above them after one wait, not wait a second per object.
+  Scene scene = make_scene(30);
+  scene.drop.drop_height = 0.0;
+  World w(scene, {make_box_model()});
+  Rng rng = make_rng(1, 0, "drop");
+  const SettleReport r = w.populate(rng);
+  EXPECT_EQ(r.overflow, 0);
+  EXPECT_TRUE(r.settled);
+  EXPECT_EQ(w.in_bin().size() + r.left_bin.size(), 30u);
+  EXPECT_LT(r.settle_time, 5.0);
 }
 
 TEST(World, SingleBoxSettlesOnTheFloor) {
@@ -228,6 +244,24 @@ TEST(World, ObjectDroppedOutsideTheBinIsRemovedAndReported) {
   EXPECT_TRUE(gt[static_cast<std::size_t>(inside)].in_bin);
   EXPECT_FALSE(gt[static_cast<std::size_t>(outside)].in_bin);
   EXPECT_EQ(w.in_bin(), std::vector<int>{inside});
+}
+
+TEST(World, QuietBodyIsHeldOnlyUntilSomethingHitsIt) {
+  // A light box rests on the floor (quiet after one window, then held fixed); a heavy box dropped
+  // from 0.5 m lands on its edge after 0.3 s and must knock it: a body held fixed would not move.
+  Scene scene = make_scene(1, LayoutKind::kExplicit);
+  scene.objects = {ObjectSpec{"light.yaml", 1}, ObjectSpec{"heavy.yaml", 1}};
+  World w(scene, {make_box_model({0.03, 0.02, 0.015}, 0.05), make_box_model({0.03, 0.02, 0.015}, 1.0)});
+  const Pose start = pose_from_xyz_rpy({0, 0, 0.0155}, {0, 0, 0});
+  const int light = w.add_object(0, start);
+  w.add_object(1, pose_from_xyz_rpy({0.04, 0, 0.5}, {0.3, 0.2, 0}));
+  const SettleReport r = w.settle();
+  EXPECT_TRUE(r.settled);
+  EXPECT_GT(r.settle_time, 0.3 + 0.25);
+  const Pose end = w.ground_truth()[static_cast<std::size_t>(light)].X_WO;
+  const double angle = Eigen::AngleAxisd(start.linear().transpose() * end.linear()).angle();
+  EXPECT_TRUE((end.translation() - start.translation()).norm() > 0.002 || angle > 0.05)
+      << "the light box did not move: " << binpick::to_string(end);
 }
 
 TEST(World, SupportGraphAndRemovalResettle) {

@@ -86,11 +86,18 @@ class World {
   /// paper-sim: stable resting poses, apart on the floor (top-view footprints disjoint).
   /// explicit: drop.placed poses as given (ids = placed indices).
   SettleReport populate(Rng& rng);
-  /// Steps in windows of drop.settle_window until, over one window, every body moved less than
-  /// settle_linear * window and turned less than settle_angular * window (net motion, so contact
-  /// jiggle without drift counts as settled), or until drop.max_time; removes (and reports)
-  /// bodies that left the bin (centre outside the bin's outer footprint or below the floor).
+  /// Steps until, over the last drop.settle_window (a sliding window, checked several times per window),
+  /// every body moved less than settle_linear * window and turned less than settle_angular *
+  /// window (net motion, so contact jiggle without drift counts as settled), or until
+  /// drop.max_time; removes (and reports) bodies that left the bin (centre outside the bin's
+  /// outer footprint or below the floor). Meanwhile bodies quiet over a window that rest on no
+  /// moving body are held fixed (like Bullet's sleeping, but per body) until a moving body
+  /// supports or hits them; all are dynamic again when it returns.
   SettleReport settle();
+  /// Shakes the bin: every object in it gets a random horizontal velocity of `speed` (m/s) and a
+  /// small hop, then the pile settles (settle()'s report). What a cell does when no part can be
+  /// picked safely: the parts move apart from walls and from each other.
+  SettleReport shake(Rng& rng, double speed);
   /// Adds one object of model `model` at X_WO (no settling); returns its id. For tests and tools.
   int add_object(int model, const Pose& X_WO);
 
@@ -99,8 +106,10 @@ class World {
   [[nodiscard]] std::vector<std::pair<int, int>> support_graph() const;
   /// Contact counts and the deepest interpenetration in the current state.
   [[nodiscard]] ContactStats contact_stats() const;
-  /// Vertices of the collision hulls of model `model` (all its convex parts).
+  /// Vertices of the collision hulls of model `model` (its convex parts that are hulls).
   [[nodiscard]] int hull_vertex_count(int model) const;
+  /// Convex parts of model `model` simulated as a box or cylinder shape (see primitive_fit.hpp).
+  [[nodiscard]] int primitive_part_count(int model) const;
   /// Ids of objects still in the bin, ascending.
   [[nodiscard]] std::vector<int> in_bin() const;
 
