@@ -70,13 +70,14 @@ int run_run_command(const RunCommand& command) {
   options.image_dir = dir;
   std::printf("binpick run: scene '%s', seed %llu, trial %llu\n", scene.name.c_str(), static_cast<unsigned long long>(seed),
               static_cast<unsigned long long>(command.trial));
-  std::printf("  pick  in bin  planes  votes  detected  possible  rejected  outcome\n");
+  std::printf("  frame in bin  planes  votes  detected  possible  rejected  outcome\n");
   options.on_pick = [&](const Json& pick) {
     picks << pick.dump() << '\n';
     picks.flush();
     const auto& r = pick["recognition"];
     std::string outcome = pick["outcome"].get<std::string>();
     if (pick.contains("hit")) outcome += " (" + pick["hit"].get<std::string>() + " " + pick["hit_part"].get<std::string>() + ")";
+    if (pick.contains("shaken")) outcome += ", bin shaken";
     if (pick.contains("target_actual") && pick["outcome"] == "success") outcome += " object " + std::to_string(pick["target_actual"].get<int>());
     std::printf("  %4d  %6d  %6d  %5lld  %8d  %8d  %8zu  %s\n", pick["attempt"].get<int>() + 1, pick["in_bin"].get<int>(),
                 r["planes"].get<int>(), r["votes"].get<long long>(), r["detected"].get<int>(), r["possible"].get<int>(),

@@ -72,6 +72,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
   Rng drop_rng = make_rng(seed, trial, "drop");
   Rng sensor_rng = make_rng(seed, trial, "sensor");
+  Rng shake_rng = make_rng(seed, trial, "shake");
   TrialOutput out;
   Json& record = out.record;
   Json& timings = out.timings;
@@ -94,7 +95,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
   Json picks = Json::array();
   Json pick_timings = Json::array();
-  int attempts = 0, successes = 0, consecutive_failures = 0;
+  int attempts = 0, successes = 0, consecutive_failures = 0, shakes = 0;
   Json hits = {{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
   int grasp_misses = 0;
   std::string stop;
@@ -170,10 +171,21 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     if (!skipped.empty()) pick["skipped_failed_before"] = skipped;
     if (!plan.found) {
       pick["outcome"] = "no-safe-pick";
+      const bool shake = shakes < scene.loop.max_shakes;
+      if (shake) {
+        ts = std::chrono::steady_clock::now();
+        const sim::SettleReport settled = world.shake(shake_rng, scene.loop.shake_speed);
+        t["shake_ms"] = ms_since(ts);
+        ++shakes;
+        pick["shaken"] = Json{{"settle_time", settled.settle_time}, {"settled", settled.settled}, {"left_bin", settled.left_bin}};
+        // The pile has moved: an earlier failure says nothing about the new poses.
+        failed_targets.clear();
+      }
       picks.push_back(pick);
       t["execute_ms"] = 0.0;
       pick_timings.push_back(t);
       if (options.on_pick) options.on_pick(pick);
+      if (shake) continue;
       stop = "no-safe-pick";
       break;
     }
@@ -227,6 +239,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["attempts"] = attempts;
   record["successes"] = successes;
   record["grasp_misses"] = grasp_misses;
+  record["shakes"] = shakes;
   record["collisions"] = hits;
   record["picked"] = successes;
   record["remaining"] = world.in_bin().size();

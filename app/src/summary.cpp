@@ -12,7 +12,7 @@ Json interval_json(const Interval& i) { return Json{{"rate", i.estimate}, {"low"
 }  // namespace
 
 Json summarize(const std::vector<Json>& records, const std::vector<Json>& timings) {
-  long long trials = 0, errors = 0, attempts = 0, successes = 0, cleared = 0, objects = 0, picked = 0, grasp_misses = 0;
+  long long trials = 0, errors = 0, attempts = 0, successes = 0, cleared = 0, objects = 0, picked = 0, grasp_misses = 0, shakes = 0;
   std::map<std::string, long long> hits{{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
   std::map<std::string, long long> outcomes, stops;
   for (const auto& r : records) {
@@ -24,6 +24,7 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
     attempts += r["attempts"].get<long long>();
     successes += r["successes"].get<long long>();
     grasp_misses += r["grasp_misses"].get<long long>();
+    shakes += r.value("shakes", 0LL);
     objects += r["objects"].get<long long>();
     picked += r["picked"].get<long long>();
     if (r["cleared"].get<bool>()) ++cleared;
@@ -51,6 +52,9 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
   s["collision_rate"] = interval_json(wilson_interval(collisions, attempts));
   s["undetected_collision_rate"] = interval_json(wilson_interval(hits["undetected"], attempts));
   s["grasp_misses"] = grasp_misses;
+  s["objects"] = objects;
+  s["picked"] = picked;
+  s["shakes"] = shakes;
   s["outcomes"] = Json(outcomes);
   s["stops"] = Json(stops);
   if (!timings.empty()) {
@@ -60,7 +64,7 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
       if (t.contains("total_ms")) stage["trial"].push_back(t["total_ms"].get<double>());
       if (!t.contains("picks")) continue;
       for (const auto& p : t["picks"])
-        for (const char* k : {"render_ms", "recognize_ms", "plan_ms", "execute_ms"})
+        for (const char* k : {"render_ms", "recognize_ms", "plan_ms", "execute_ms", "shake_ms"})
           if (p.contains(k)) stage[std::string(k).substr(0, std::string(k).size() - 3)].push_back(p[k].get<double>());
     }
     Json med;
@@ -86,6 +90,10 @@ std::string format_summary(const Json& s) {
   rate("bin clearance", s["bin_clearance"], "(trials with every object picked)");
   rate("collision rate", s["collision_rate"], "(per pick)");
   rate("  with undetected objects", s["undetected_collision_rate"], "(per pick)");
+  std::snprintf(line, sizeof(line), "  objects picked             %lld of %lld (%.1f %%), bin shaken %lld times\n",
+                s["picked"].get<long long>(), s["objects"].get<long long>(), 100 * s["objects_picked_fraction"].get<double>(),
+                s["shakes"].get<long long>());
+  os << line;
   os << "  collisions per pick:";
   for (auto& [k, v] : s["collisions_per_pick"].items()) {
     std::snprintf(line, sizeof(line), "  %s %.3f", k.c_str(), v.get<double>());

@@ -18,14 +18,18 @@ const TrialContext& context() {
 
 void BM_BinClearingTrial(benchmark::State& state) {
   std::uint64_t trial = 0;
-  long long picks = 0, successes = 0;
+  long long picks = 0, successes = 0, cleared = 0, shakes = 0;
   for (auto _ : state) {
     const TrialOutput out = run_trial(context(), context().scene.seed, trial++, {});
     picks += out.record["attempts"].get<long long>();
     successes += out.record["successes"].get<long long>();
+    cleared += out.record["cleared"].get<bool>() ? 1 : 0;
+    shakes += out.record["shakes"].get<long long>();
   }
   state.counters["attempts_per_trial"] = benchmark::Counter(static_cast<double>(picks), benchmark::Counter::kAvgIterations);
   state.counters["successes_per_trial"] = benchmark::Counter(static_cast<double>(successes), benchmark::Counter::kAvgIterations);
+  state.counters["cleared_fraction"] = benchmark::Counter(static_cast<double>(cleared), benchmark::Counter::kAvgIterations);
+  state.counters["shakes_per_trial"] = benchmark::Counter(static_cast<double>(shakes), benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_BinClearingTrial)->Unit(benchmark::kMillisecond)->Iterations(5)->Repetitions(1);
 
