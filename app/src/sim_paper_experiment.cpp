@@ -15,6 +15,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <sstream>
@@ -28,6 +29,7 @@ std::string paper_name(int id) { return id < 0 ? "none" : "object " + std::to_st
 struct GroundTruthCentre {
   int id;
   Eigen::Vector3d centre_W;
+  double visible_fraction = 0.0;  ///< of its surface the sensor sees (judging only)
 };
 
 /// The first frame of trial 0 again, for judging only: the same seeded drop and sensor as
@@ -51,6 +53,8 @@ FirstFrame first_frame(const TrialContext& context) {
     f.truth.push_back({view.instances[i].label - 1,
                        planning::object_box_W(context.models[view.model[i]], view.instances[i].X_WO).X_AB.translation()});
   const Frame frame = sensor.render(view);
+  const auto truth = sensor.ground_truth(frame, view);
+  for (std::size_t i = 0; i < f.truth.size() && i < truth.size(); ++i) f.truth[i].visible_fraction = truth[i].visible_fraction;
   const DepthImage depth = sensor.sense(frame, view, sensor_rng);
   f.rec = recognition::recognize(context.models, depth, camera, scene.recognition);
   f.order = planning::rank_highest_first(context.models, f.rec.detected);
@@ -218,7 +222,10 @@ int run_paper_experiment_command(const PaperCommand& command) {
   md << "Scene '" << scene.name << "' (seed " << scene.seed << "): three castings, object 3 lying below objects 1 and 2. "
      << "First frame: " << frame.rec.stats.planes << " planes, " << frame.rec.stats.cylinders << " cylinders, "
      << frame.rec.stats.votes << " votes, " << frame.rec.detected.size() << " detected, " << frame.rec.possible.size()
-     << " possible objects. Object n = drop.placed[n-1]; ground truth is used only for these names.\n\n";
+     << " possible objects. Object n = drop.placed[n-1]; ground truth is used only for these names and the visible fractions (";
+  for (std::size_t i = 0; i < frame.truth.size(); ++i)
+    md << (i ? ", " : "") << paper_name(frame.truth[i].id) << " " << static_cast<int>(std::lround(100 * frame.truth[i].visible_fraction)) << " %";
+  md << ").\n\n";
   md << "| condition | candidates tried, in order | target | object grasped | outcome |\n|---|---|---|---|---|\n";
   for (const Attempt& a : attempts) {
     std::string tried = a.tried;

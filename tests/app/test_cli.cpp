@@ -80,5 +80,19 @@ TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
   std::filesystem::remove_all(dir);
 }
 
+// The paper's §8 result on its scene (scenes/paper-experiment.yaml): object 1 rejected because of the
+// possible object on hidden object 3, object 2 picked.
+TEST(CliTest, PaperExperimentReproducesFigure16) {
+  const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_paper_experiment";
+  std::filesystem::remove_all(dir);
+  testing::internal::CaptureStdout();
+  const int code = run({"paper-experiment", "--out", dir.string()});
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(code, 0) << out;
+  const auto log = nlohmann::json::parse(std::ifstream(dir / "experiment.json"));
+  EXPECT_TRUE(log["holds"].get<bool>()) << log["failed"].dump();
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace binpick::app
