@@ -1,5 +1,6 @@
 // Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts and project castings,
 // the paper-sim layout, and one pick execution (sweep + lift + resettle) on a settled pile of 20.
+#include "binpick/core/source_paths.hpp"
 #include "binpick/core/model_io.hpp"
 #include "binpick/sim/world.hpp"
 
@@ -53,7 +54,7 @@ BENCHMARK(BM_HeapDropAndSettle)->Arg(100)->Iterations(1)->Unit(benchmark::kMilli
 /// exceed half the default 0.40 x 0.30 x 0.20 m bin, so that case uses a 0.50 x 0.40 x 0.30 m bin.
 void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);
-  const std::filesystem::path file = std::filesystem::path(__FILE__).parent_path() / "../../models/casting/casting.yaml";
+  const std::filesystem::path file = std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml";
   ObjectModel casting;
   try {
     casting = load_model(file);
