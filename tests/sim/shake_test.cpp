@@ -21,11 +21,16 @@ double largest_move(const std::vector<ObjectState>& before, const std::vector<Ob
   return m;
 }
 
-TEST(Shake, PileMovesStaysInTheBinAndSettles) {
-  const Scene scene = make_scene(10);
-  World w(scene, {make_casting_model()});
+/// Ten castings dropped and settled in the test bin, ready to be shaken.
+World settled_pile() {
+  World w(make_scene(10), {make_casting_model()});
   Rng drop = make_rng(5, 0, "drop");
-  ASSERT_TRUE(w.populate(drop).settled);
+  EXPECT_TRUE(w.populate(drop).settled);
+  return w;
+}
+
+TEST(Shake, PileMovesStaysInTheBinAndSettles) {
+  World w = settled_pile();
   const auto before = w.ground_truth();
   Rng shake = make_rng(5, 0, "shake");
   const SettleReport r = w.shake(shake, 0.3);
@@ -37,10 +42,7 @@ TEST(Shake, PileMovesStaysInTheBinAndSettles) {
 }
 
 TEST(Shake, ZeroSpeedLeavesTheSettledPileInPlace) {
-  const Scene scene = make_scene(10);
-  World w(scene, {make_casting_model()});
-  Rng drop = make_rng(5, 0, "drop");
-  ASSERT_TRUE(w.populate(drop).settled);
+  World w = settled_pile();
   const auto before = w.ground_truth();
   Rng shake = make_rng(5, 0, "shake");
   EXPECT_TRUE(w.shake(shake, 0.0).settled);
