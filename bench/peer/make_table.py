@@ -112,7 +112,13 @@ def main():
         ("planning, with arm", gb(plan, "BM_PlanWithArm"), "BM_PlanWithArm", None),
         ("render, ideal", gb(rend, "BM_RenderIdeal"), "BM_RenderIdeal", None),
         ("render, light-section sensing", gb(rend, "BM_SenseLightSection"), "BM_SenseLightSection", None),
-        ("drop & settle, 20-object heap", gb(sim, "BM_HeapDropAndSettle/20/iterations:4"), "BM_HeapDropAndSettle/20", None),
+        ("drop & settle, 20-object heap (test-fixture casting)", gb(sim, "BM_HeapDropAndSettle/20/iterations:4"),
+         "BM_HeapDropAndSettle/20", None),
+        ("drop & settle, 20 castings (models/casting)", gb(sim, "BM_HeapDropAndSettleModelsCasting/20/iterations:4"),
+         "BM_HeapDropAndSettleModelsCasting/20", None),
+        ("drop & settle, 50 castings (models/casting)", gb(sim, "BM_HeapDropAndSettleModelsCasting/50/iterations:2"),
+         "BM_HeapDropAndSettleModelsCasting/50", None),
+        ("pick execution (approach, hit, resettle)", gb(sim, "BM_PickExecution/iterations:3"), "BM_PickExecution", None),
         ("paper layout (20 blocks apart)", gb(sim, "BM_PaperSimLayout/iterations:4"), "BM_PaperSimLayout", None),
     ]
     lines = []
