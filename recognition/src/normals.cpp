@@ -69,30 +69,22 @@ void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
       const Eigen::Vector3f& p = row[u];
       const float z = p.z();
       const float tol = jump_tolerance(z, ifx, h);
-      {
-        const bool okp = u + h < W && std::abs(row[u + h].z() - z) < tol;
-        const bool okm = u - h >= 0 && std::abs(z - row[u - h].z()) < tol;
-        const Eigen::Vector3f& a = okp ? row[u + h] : p;
-        const Eigen::Vector3f& b = okm ? row[u - h] : p;
+      // Central difference to the neighbours `plus` and `minus` (null past the border), doubled
+      // when only one side is usable; t = 3 tangent floats, valid = the count channel.
+      const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, float* t, float& valid) {
+        const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
+        const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
+        const Eigen::Vector3f& a = okp ? *plus : p;
+        const Eigen::Vector3f& b = okm ? *minus : p;
         const bool any = okp || okm;
         const float sc = okp && okm ? 1.0f : 2.0f;
-        L[u * C + 0] = any ? sc * (a.x() - b.x()) : 0.0f;
-        L[u * C + 1] = any ? sc * (a.y() - b.y()) : 0.0f;
-        L[u * C + 2] = any ? sc * (a.z() - b.z()) : 0.0f;
-        L[u * C + 6] = any ? 1.0f : 0.0f;
-      }
-      {
-        const bool okp = down != nullptr && std::abs(down[u].z() - z) < tol;
-        const bool okm = up != nullptr && std::abs(z - up[u].z()) < tol;
-        const Eigen::Vector3f& a = okp ? down[u] : p;
-        const Eigen::Vector3f& b = okm ? up[u] : p;
-        const bool any = okp || okm;
-        const float sc = okp && okm ? 1.0f : 2.0f;
-        L[u * C + 3] = any ? sc * (a.x() - b.x()) : 0.0f;
-        L[u * C + 4] = any ? sc * (a.y() - b.y()) : 0.0f;
-        L[u * C + 5] = any ? sc * (a.z() - b.z()) : 0.0f;
-        L[u * C + 7] = any ? 1.0f : 0.0f;
-      }
+        t[0] = any ? sc * (a.x() - b.x()) : 0.0f;
+        t[1] = any ? sc * (a.y() - b.y()) : 0.0f;
+        t[2] = any ? sc * (a.z() - b.z()) : 0.0f;
+        valid = any ? 1.0f : 0.0f;
+      };
+      tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, &L[u * C + 0], L[u * C + 6]);
+      tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, &L[u * C + 3], L[u * C + 7]);
     }
     // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
     float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;

@@ -360,12 +360,12 @@ void World::Impl::thaw_all() {
 namespace {
 
 /// +1 when body 0 of the manifold rests on body 1, -1 for the reverse, 0 when neither (no point
-/// within 0.5 mm of touching, or a contact normal steeper than ~70° from vertical).
-int support_direction(const btPersistentManifold& manifold) {
+/// within `touch` of touching, or a contact normal steeper than ~70° from vertical: leaning).
+int support_direction(const btPersistentManifold& manifold, btScalar touch = 0.0005f) {
   btVector3 normal(0, 0, 0);
   for (int c = 0; c < manifold.getNumContacts(); ++c) {
     const btManifoldPoint& p = manifold.getContactPoint(c);
-    if (p.getDistance() < 0.0005f) normal += p.m_normalWorldOnB;  // points from body 1 towards body 0
+    if (p.getDistance() < touch) normal += p.m_normalWorldOnB;  // points from body 1 towards body 0
   }
   if (normal.length2() == 0) return 0;
   normal.normalize();
@@ -604,19 +604,10 @@ std::vector<std::pair<int, int>> World::support_graph() const {
     const auto* a = manifold->getBody0();
     const auto* b = manifold->getBody1();
     if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
-    btVector3 normal(0, 0, 0);
-    int touching = 0;
-    for (int c = 0; c < manifold->getNumContacts(); ++c) {
-      const btManifoldPoint& p = manifold->getContactPoint(c);
-      if (p.getDistance() > 0.002f) continue;
-      normal += p.m_normalWorldOnB;  // points from b towards a
-      ++touching;
-    }
-    if (touching == 0 || normal.length2() == 0) continue;
-    normal.normalize();
-    // A contact normal steeper than ~70° from vertical is leaning, not support.
-    if (normal.z() > 0.3f) pairs.emplace_back(a->getUserIndex(), b->getUserIndex());
-    if (normal.z() < -0.3f) pairs.emplace_back(b->getUserIndex(), a->getUserIndex());
+    // Within 2 mm: the log's support graph counts near contacts too.
+    const int dir = support_direction(*manifold, 0.002f);
+    if (dir > 0) pairs.emplace_back(a->getUserIndex(), b->getUserIndex());
+    if (dir < 0) pairs.emplace_back(b->getUserIndex(), a->getUserIndex());
   }
   std::sort(pairs.begin(), pairs.end());
   pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
