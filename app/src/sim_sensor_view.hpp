@@ -29,6 +29,11 @@ class SensorView {
   [[nodiscard]] DepthImage sense(const Frame& frame, const WorldSnapshot& view, Rng& rng) const {
     return range_finder_.sense(frame, view.instances, X_WC_, sensor_, rng);
   }
+  /// The same two into buffers kept across the frames of a loop.
+  void render(const WorldSnapshot& view, Frame& out) const { range_finder_.render(view.instances, X_WC_, out); }
+  void sense(const Frame& frame, const WorldSnapshot& view, Rng& rng, DepthImage& out) const {
+    range_finder_.sense(frame, view.instances, X_WC_, sensor_, rng, out);
+  }
   /// Ground truth with visible fractions, for judging recognition afterwards.
   [[nodiscard]] std::vector<recognition::GroundTruthObject> ground_truth(const Frame& frame, const WorldSnapshot& view) const;
   [[nodiscard]] const Camera& camera() const { return camera_; }

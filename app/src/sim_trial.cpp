@@ -104,6 +104,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   std::vector<Pose> failed_targets;
   constexpr double kSameTargetDistance = 0.01;  // m
   constexpr double kSameTargetAngle = 0.2;      // rad
+  Frame frame;  // reused: fresh 6 MB buffers every frame would cost page faults
+  DepthImage depth;
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
     if (remaining.empty()) { stop = "bin-empty"; break; }
@@ -115,8 +117,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     const WorldSnapshot view = sensor.snapshot(world);
     Json t;
     auto ts = std::chrono::steady_clock::now();
-    const Frame frame = sensor.render(view);
-    const DepthImage depth = sensor.sense(frame, view, sensor_rng);
+    sensor.render(view, frame);
+    sensor.sense(frame, view, sensor_rng, depth);
     t["render_ms"] = ms_since(ts);
 
     // --- recognition: the depth image and the camera, nothing else

@@ -5,8 +5,11 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <filesystem>
+#include <vector>
 
 namespace binpick::app {
 namespace {
@@ -16,22 +19,38 @@ const TrialContext& context() {
   return c;
 }
 
+// Trials 0..6 of the default scene's seed, each timed in CPU time of this process (run it under
+// `taskset -c 0` for "one core"); the figure is their median, the counters are per trial.
 void BM_BinClearingTrial(benchmark::State& state) {
-  std::uint64_t trial = 0;
-  long long picks = 0, successes = 0, cleared = 0, shakes = 0;
+  constexpr int kTrials = 7;
+  long long picks = 0, successes = 0, cleared = 0, shakes = 0, frames = 0;
+  std::vector<double> seconds;
   for (auto _ : state) {
-    const TrialOutput out = run_trial(context(), context().scene.seed, trial++, {});
-    picks += out.record["attempts"].get<long long>();
-    successes += out.record["successes"].get<long long>();
-    cleared += out.record["cleared"].get<bool>() ? 1 : 0;
-    shakes += out.record["shakes"].get<long long>();
+    for (int trial = 0; trial < kTrials; ++trial) {
+      const std::clock_t c0 = std::clock();
+      const TrialOutput out = run_trial(context(), context().scene.seed, static_cast<std::uint64_t>(trial), {});
+      seconds.push_back(static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+      picks += out.record["attempts"].get<long long>();
+      successes += out.record["successes"].get<long long>();
+      cleared += out.record["cleared"].get<bool>() ? 1 : 0;
+      shakes += out.record["shakes"].get<long long>();
+      frames += static_cast<long long>(out.record["picks"].size());
+    }
   }
-  state.counters["attempts_per_trial"] = benchmark::Counter(static_cast<double>(picks), benchmark::Counter::kAvgIterations);
-  state.counters["successes_per_trial"] = benchmark::Counter(static_cast<double>(successes), benchmark::Counter::kAvgIterations);
-  state.counters["cleared_fraction"] = benchmark::Counter(static_cast<double>(cleared), benchmark::Counter::kAvgIterations);
-  state.counters["shakes_per_trial"] = benchmark::Counter(static_cast<double>(shakes), benchmark::Counter::kAvgIterations);
+  std::sort(seconds.begin(), seconds.end());
+  const double n = static_cast<double>(seconds.size());
+  state.counters["median_trial_s"] = seconds[seconds.size() / 2];
+  double total = 0;
+  for (const double s : seconds) total += s;
+  state.counters["mean_trial_s"] = total / n;
+  state.counters["frames_per_trial"] = static_cast<double>(frames) / n;
+  state.counters["ms_per_frame"] = 1e3 * total / static_cast<double>(frames);
+  state.counters["attempts_per_trial"] = static_cast<double>(picks) / n;
+  state.counters["successes_per_trial"] = static_cast<double>(successes) / n;
+  state.counters["cleared_fraction"] = static_cast<double>(cleared) / n;
+  state.counters["shakes_per_trial"] = static_cast<double>(shakes) / n;
 }
-BENCHMARK(BM_BinClearingTrial)->Unit(benchmark::kMillisecond)->Iterations(5)->Repetitions(1);
+BENCHMARK(BM_BinClearingTrial)->Unit(benchmark::kSecond)->Iterations(1)->MeasureProcessCPUTime();
 
 void BM_BatchThroughput(benchmark::State& state) {
   BatchOptions options;

@@ -129,8 +129,9 @@ void BM_SenseLightSection(benchmark::State& state) {
   const Frame f = s.rf.render(s.instances, s.X_WC);
   const SensorParams p;  // light-section defaults
   Rng rng(1);
+  DepthImage d;  // reused, as in the pick loop
   for (auto _ : state) {
-    DepthImage d = s.rf.sense(f, s.instances, s.X_WC, p, rng);
+    s.rf.sense(f, s.instances, s.X_WC, p, rng, d);
     benchmark::DoNotOptimize(d.depth.data());
   }
 }
@@ -141,9 +142,10 @@ void BM_FrameLightSection(benchmark::State& state) {
   const SensorParams p;
   Rng rng(1);
   Frame f;
+  DepthImage d;
   for (auto _ : state) {
     s.rf.render(s.instances, s.X_WC, f);
-    DepthImage d = s.rf.sense(f, s.instances, s.X_WC, p, rng);
+    s.rf.sense(f, s.instances, s.X_WC, p, rng, d);
     benchmark::DoNotOptimize(d.depth.data());
   }
 }
@@ -219,8 +221,9 @@ void BM_SenseLoopWithoutShadow(benchmark::State& state) {
   SensorParams p;
   p.shadow = false;
   Rng rng(1);
+  DepthImage d;  // reused, as in the pick loop
   for (auto _ : state) {
-    DepthImage d = s.rf.sense(f, s.instances, s.X_WC, p, rng);
+    s.rf.sense(f, s.instances, s.X_WC, p, rng, d);
     benchmark::DoNotOptimize(d.depth.data());
   }
 }

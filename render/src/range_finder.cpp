@@ -7,8 +7,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
+#include <unordered_map>
 
 namespace binpick {
 
@@ -45,6 +48,26 @@ struct RangeFinder::Impl {
   std::vector<Aabb> boxes;  // per GL mesh, object frame
   bool draw_bin = true;
   mutable RawPass pass;  // reused buffers
+  mutable render_detail::EmitterView emitter;  // reused emitter buffer
+
+  // How many pixels an instance covers alone depends only on its mesh and its pose in the camera:
+  // between two frames of a pick loop most objects have not moved (bit for bit), so their lone
+  // renders are looked up instead of redrawn. Keyed by the exact bits of X_CO.
+  struct AloneKey {
+    int mesh = 0;
+    double X_CO[12] = {};
+    bool operator==(const AloneKey& o) const { return mesh == o.mesh && std::memcmp(X_CO, o.X_CO, sizeof(X_CO)) == 0; }
+  };
+  struct AloneKeyHash {
+    std::size_t operator()(const AloneKey& k) const {
+      std::uint64_t h = 1469598103934665603ull ^ static_cast<std::uint64_t>(k.mesh);
+      const auto* bytes = reinterpret_cast<const unsigned char*>(k.X_CO);
+      for (std::size_t i = 0; i < sizeof(k.X_CO); ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+      return static_cast<std::size_t>(h);
+    }
+  };
+  mutable std::unordered_map<AloneKey, std::size_t, AloneKeyHash> alone_pixels;
+  static constexpr std::size_t kMaxAloneEntries = 4096;  // a bounded memo, not a leak over long runs
 
   std::vector<DrawItem> items(const std::vector<RenderInstance>& instances, bool with_bin) const {
     std::vector<DrawItem> out;
@@ -169,6 +192,13 @@ void RangeFinder::render(const std::vector<RenderInstance>& instances, const Pos
 
 DepthImage RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
                               const SensorParams& params, Rng& rng) const {
+  DepthImage out;
+  sense(ideal, instances, X_WC, params, rng, out);
+  return out;
+}
+
+void RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
+                        const SensorParams& params, Rng& rng, DepthImage& out) const {
   validate_sensor_params(params);
   check_camera_pose(X_WC);
   const CameraIntrinsics& K = impl_->K;
@@ -177,7 +207,7 @@ DepthImage RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstan
                     ideal.normals_C.size() == ideal.depth.depth.size(),
                 "render: sense: the ideal frame does not match the camera size " + std::to_string(K.width) + "x" +
                     std::to_string(K.height));
-  render_detail::EmitterView emitter;
+  render_detail::EmitterView& emitter = impl_->emitter;
   bool have_emitter = false;
   if (params.shadow) {
     const auto E = render_detail::emitter_intrinsics_covering(ideal, K, params.emitter_offset_C, impl_->gl->max_size());
@@ -194,7 +224,7 @@ DepthImage RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstan
       have_emitter = true;
     }
   }
-  return render_detail::apply_sensor_model(ideal, K, params, have_emitter ? &emitter : nullptr, rng);
+  render_detail::apply_sensor_model(ideal, K, params, have_emitter ? &emitter : nullptr, rng, out);
 }
 
 std::vector<Visibility> RangeFinder::visibility(const std::vector<RenderInstance>& instances, const Pose& X_WC) const {
@@ -210,16 +240,29 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
   std::vector<std::size_t> histogram(65536, 0);
   for (const std::uint16_t l : ideal.label.label) ++histogram[l];
   std::vector<Visibility> out(instances.size());
+  const Pose X_CW = X_WC.inverse();
   for (std::size_t i = 0; i < instances.size(); ++i) {
     out[i].label = instances[i].label;
     out[i].visible_pixels = histogram[static_cast<std::size_t>(instances[i].label)];
-    RawPass& pass = impl_->pass;
-    // Alone, every drawn pixel (z != 0) is this instance, whatever its label.
-    const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_WC.inverse() * items[i].X_WO,
-                                    impl_->K);
-    if (rect.width <= 0 || rect.height <= 0) continue;  // entirely outside the image
-    impl_->gl->draw(impl_->K, X_WC, {items[i]}, true, false, rect, pass);
-    for (std::size_t k = 3; k < pass.normal_z.size(); k += 4) out[i].unoccluded_pixels += (pass.normal_z[k] != 0.0f) ? 1 : 0;
+    const Pose X_CO = X_CW * items[i].X_WO;
+    Impl::AloneKey key;
+    key.mesh = items[i].mesh;
+    Eigen::Map<Eigen::Matrix3d>(key.X_CO) = X_CO.linear();
+    Eigen::Map<Eigen::Vector3d>(key.X_CO + 9) = X_CO.translation();
+    auto cached = impl_->alone_pixels.find(key);
+    if (cached == impl_->alone_pixels.end()) {
+      // Alone, every drawn pixel (z != 0) is this instance, whatever its label.
+      std::size_t count = 0;
+      const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_CO, impl_->K);
+      if (rect.width > 0 && rect.height > 0) {  // else entirely outside the image
+        RawPass& pass = impl_->pass;
+        impl_->gl->draw(impl_->K, X_WC, {items[i]}, true, false, rect, pass);
+        for (std::size_t k = 3; k < pass.normal_z.size(); k += 4) count += (pass.normal_z[k] != 0.0f) ? 1 : 0;
+      }
+      if (impl_->alone_pixels.size() >= Impl::kMaxAloneEntries) impl_->alone_pixels.clear();
+      cached = impl_->alone_pixels.emplace(key, count).first;
+    }
+    out[i].unoccluded_pixels = cached->second;
     out[i].fraction = out[i].unoccluded_pixels > 0
                           ? static_cast<double>(out[i].visible_pixels) / static_cast<double>(out[i].unoccluded_pixels)
                           : 0.0;

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace binpick {
 
@@ -86,14 +87,33 @@ struct ZigguratTables {
   }
 };
 
+/// The per-row stream: SplitMix64 (Steele, Lea, Flood 2014). One add and three xor-shift-multiplies
+/// per 64-bit draw, passes BigCrush, and a row needs ~2 000 draws: the Mersenne Twister's 2.5 KB
+/// state would cost more to seed and refill than the row's noise itself.
+class RowRng {
+ public:
+  explicit RowRng(std::uint64_t seed) : state_(seed) {}
+  std::uint64_t operator()() {
+    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+
+ private:
+  std::uint64_t state_;
+};
+
+inline double uniform01(RowRng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
 /// Standard normals by the ziggurat method on the raw 64-bit draws: ~98.8 % of values cost one draw
 /// and a multiply, against a log, a sqrt and a division per value for Box-Muller or polar; with three
 /// normals per pixel this is most of the sensor loop. The layer index and the value come from
-/// different bits of the draw (avoids the correlation of the original 32-bit version). Portable
-/// like standard_normal(): only integer draws, uniform01 and libm.
+/// different bits of the draw (avoids the correlation of the original 32-bit version). Portable:
+/// only integer draws, uniform01 and libm.
 class Normals {
  public:
-  explicit Normals(Rng& rng) : rng_(rng) {}
+  explicit Normals(RowRng& rng) : rng_(rng) {}
   double next() {
     for (;;) {
       const std::uint64_t bits = rng_();
@@ -117,11 +137,11 @@ class Normals {
 
  private:
   static inline const ZigguratTables t_{};
-  Rng& rng_;
+  RowRng& rng_;
 };
 
 /// Number of pixels to skip before the next outlier (geometric distribution).
-std::size_t outlier_skip(Rng& rng, double rate) {
+std::size_t outlier_skip(RowRng& rng, double rate) {
   if (rate >= 1.0) return 0;
   const double u = uniform01(rng);  // in [0, 1)
   const double k = std::floor(std::log1p(-u) / std::log1p(-rate));
@@ -135,16 +155,22 @@ inline long floor_to_long(double x) {
 }
 inline long round_to_long(double x) { return floor_to_long(x + 0.5); }
 
-bool is_edge(const DepthImage& d, int u, int v, double jump) {
-  const float z = d.at(u, v);
-  const int du[4] = {1, -1, 0, 0}, dv[4] = {0, 0, 1, -1};
-  for (int k = 0; k < 4; ++k) {
-    const int a = u + du[k], b = v + dv[k];
-    if (a < 0 || b < 0 || a >= d.width || b >= d.height) continue;
-    const float zn = d.at(a, b);
-    if (std::isfinite(zn) && std::abs(zn - z) > jump) return true;
+/// Pixels with a 4-neighbour more than `jump` away in depth (both sides of every jump), as 0/1.
+void mark_edges(const DepthImage& d, double jump, std::vector<std::uint8_t>& edge) {
+  const int W = d.width, H = d.height;
+  edge.assign(static_cast<std::size_t>(W) * H, 0);
+  const float* z = d.depth.data();
+  const auto far_apart = [jump](float a, float b) {
+    return std::isfinite(a) && std::isfinite(b) && std::abs(static_cast<double>(a) - static_cast<double>(b)) > jump;
+  };
+  for (int v = 0; v < H; ++v) {
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    for (int u = 0; u + 1 < W; ++u)
+      if (far_apart(z[row + u], z[row + u + 1])) edge[row + u] = edge[row + u + 1] = 1;
+    if (v + 1 < H)
+      for (int u = 0; u < W; ++u)
+        if (far_apart(z[row + u], z[row + W + u])) edge[row + u] = edge[row + W + u] = 1;
   }
-  return false;
 }
 
 }  // namespace
@@ -205,9 +231,19 @@ std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, 
 
 DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
                               const EmitterView* emitter, Rng& rng) {
+  DepthImage out;
+  apply_sensor_model(ideal, K, params, emitter, rng, out);
+  return out;
+}
+
+void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
+                        const EmitterView* emitter, Rng& rng, DepthImage& out) {
   const DepthImage& d = ideal.depth;
   const int W = d.width, H = d.height;
-  DepthImage out(W, H);
+  const std::size_t n_px = static_cast<std::size_t>(W) * H;
+  out.width = W;
+  out.height = H;
+  out.depth.assign(n_px, std::numeric_limits<float>::quiet_NaN());
   // One stream per row, seeded from a single draw of the caller's generator: the image depends only
   // on that draw, and rows can be processed in any order (or in parallel) with identical results.
   const std::uint64_t base_seed = rng();
@@ -221,69 +257,91 @@ DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, con
   const double cos_start = params.grazing_dropout ? std::cos(params.grazing_start) : -1.0;
   const double cos_cone = params.specular ? std::cos(params.specular_cone) : 2.0;
   const bool outliers = params.outlier_rate > 0.0;  // independent of `specular` (kinect-like uses it alone)
+  const bool jitter = params.lateral_noise && params.sigma_lateral_px > 0.0;
   // Any depth jump beyond this is a different surface: never interpolate across it.
   const double interp_jump = params.edge_holes ? params.edge_jump : 0.01;
 
+  // Per image, once: 1/z (interpolated below instead of four divisions a pixel) and the edge mask.
+  thread_local std::vector<double> inv_z;
+  thread_local std::vector<std::uint8_t> edge;
+  if (jitter) {
+    inv_z.resize(n_px);
+    for (std::size_t i = 0; i < n_px; ++i) inv_z[i] = 1.0 / static_cast<double>(d.depth[i]);
+  }
+  if (params.edge_holes) mark_edges(d, params.edge_jump, edge);
+
   for (int v = 0; v < H; ++v) {
-    Rng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
+    RowRng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
     Normals normals(row_rng);
     std::size_t skip = outliers ? outlier_skip(row_rng, params.outlier_rate) : 0;
+    float* out_row = out.depth.data() + static_cast<std::size_t>(v) * W;
     for (int u = 0; u < W; ++u) {
       double su = u, sv = v;
-      if (params.lateral_noise && params.sigma_lateral_px > 0.0) {
+      if (jitter) {
         su += params.sigma_lateral_px * normals.next();
         sv += params.sigma_lateral_px * normals.next();
       }
       const int iu = static_cast<int>(round_to_long(su)), iv = static_cast<int>(round_to_long(sv));
       if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
-      const float z_nearest = d.at(iu, iv);
+      const std::size_t i_near = static_cast<std::size_t>(iv) * W + iu;
+      const float z_nearest = d.depth[i_near];
       if (!std::isfinite(z_nearest)) continue;
       double z = z_nearest;
-      if (su != u || sv != v) {
+      if (jitter) {
         // 1/z is affine in (u, v) on a plane, so interpolating it is exact on flat faces.
         const int u0 = static_cast<int>(floor_to_long(su)), v0 = static_cast<int>(floor_to_long(sv));
         if (u0 >= 0 && v0 >= 0 && u0 + 1 < W && v0 + 1 < H) {
-          const float z00 = d.at(u0, v0), z10 = d.at(u0 + 1, v0), z01 = d.at(u0, v0 + 1), z11 = d.at(u0 + 1, v0 + 1);
-          const float lo = std::min({z00, z10, z01, z11}), hi = std::max({z00, z10, z01, z11});
-          if (std::isfinite(lo) && std::isfinite(hi) && hi - lo < interp_jump) {
+          const std::size_t i00 = static_cast<std::size_t>(v0) * W + u0;
+          const float z00 = d.depth[i00], z10 = d.depth[i00 + 1], z01 = d.depth[i00 + W], z11 = d.depth[i00 + W + 1];
+          if (std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11) &&
+              std::max(std::max(z00, z10), std::max(z01, z11)) - std::min(std::min(z00, z10), std::min(z01, z11)) <
+                  interp_jump) {
             const double a = su - u0, b = sv - v0;
-            const double inv = (1 - a) * (1 - b) / z00 + a * (1 - b) / z10 + (1 - a) * b / z01 + a * b / z11;
-            z = 1.0 / inv;
+            const double top = inv_z[i00] + a * (inv_z[i00 + 1] - inv_z[i00]);
+            const double bottom = inv_z[i00 + W] + a * (inv_z[i00 + W + 1] - inv_z[i00 + W]);
+            z = 1.0 / (top + b * (bottom - top));
           }
         }
       }
-      if (params.edge_holes && is_edge(d, iu, iv, params.edge_jump)) continue;
+      if (params.edge_holes && edge[i_near]) continue;
 
-      const Eigen::Vector3d n = ideal.normals_C[static_cast<std::size_t>(iv) * W + iu].cast<double>();
-      const Eigen::Vector3d p((su - K.cx) * inv_fx * z, (sv - K.cy) * inv_fy * z, z);
-      const Eigen::Vector3d to_camera = -p.normalized();
-      const double cos_c = n.dot(to_camera);
-      Eigen::Vector3d to_emitter = Eigen::Vector3d::Zero();
-      double cos_e = 1.0;
+      const Eigen::Vector3f& nf = ideal.normals_C[i_near];
+      const double nx = nf.x(), ny = nf.y(), nz = nf.z();
+      const double px = (su - K.cx) * inv_fx * z, py = (sv - K.cy) * inv_fy * z, pz = z;
+      const double inv_p = 1.0 / std::sqrt(px * px + py * py + pz * pz);
+      const double cos_c = -(nx * px + ny * py + nz * pz) * inv_p;  // n . (unit vector to the camera)
+      double ex = 0.0, ey = 0.0, ez_ = 0.0, cos_e = 1.0;  // unit vector to the emitter
       if (need_emitter_angle) {
-        to_emitter = (e_C - p).normalized();
-        cos_e = n.dot(to_emitter);
+        ex = e_C.x() - px;
+        ey = e_C.y() - py;
+        ez_ = e_C.z() - pz;
+        const double inv_e = 1.0 / std::sqrt(ex * ex + ey * ey + ez_ * ez_);
+        ex *= inv_e;
+        ey *= inv_e;
+        ez_ *= inv_e;
+        cos_e = nx * ex + ny * ey + nz * ez_;
       }
 
       if (params.shadow) {
         if (cos_e <= 0.0 || emitter == nullptr) continue;  // faces away from the emitter
-        const Eigen::Vector3d p_E = p - e_C;
-        if (p_E.z() <= kNear) continue;
+        const double qx = px - e_C.x(), qy = py - e_C.y(), qz = pz - e_C.z();  // p in the emitter frame
+        if (qz <= kNear) continue;
         const CameraIntrinsics& E = emitter->K;
-        const Eigen::Vector2d q = E.project(p_E);
-        if (!(std::abs(q.x()) < 1e9 && std::abs(q.y()) < 1e9)) continue;  // keeps the integer cast defined
-        const long qu = round_to_long(q.x()), qv = round_to_long(q.y());
+        const double inv_qz = 1.0 / qz;
+        const double qu_f = E.fx * qx * inv_qz + E.cx, qv_f = E.fy * qy * inv_qz + E.cy;
+        if (!(std::abs(qu_f) < 1e9 && std::abs(qv_f) < 1e9)) continue;  // keeps the integer cast defined
+        const long qu = round_to_long(qu_f), qv = round_to_long(qv_f);
         if (qu < 0 || qv < 0 || qu >= E.width || qv >= E.height) continue;
         const float ez = emitter->z[static_cast<std::size_t>(qv) * E.width + qu];
         if (!(ez > 0.0f)) continue;
         // Compare against this surface's plane through the emitter pixel centre: a slanted face
         // changes depth within one emitter pixel by more than the tolerance.
-        double z_plane = p_E.z();
-        const Eigen::Vector3d ray((qu - E.cx) / E.fx, (qv - E.cy) / E.fy, 1.0);
-        const double denom = n.dot(ray);
+        double z_plane = qz;
+        const double rx = (qu - E.cx) / E.fx, ry = (qv - E.cy) / E.fy;
+        const double denom = nx * rx + ny * ry + nz;
         if (std::abs(denom) > 1e-9) {
-          const double t = n.dot(p_E) / denom;
-          if (t > 0.0 && std::abs(t - p_E.z()) < 0.05 * p_E.z()) z_plane = t;
+          const double t = (nx * qx + ny * qy + nz * qz) / denom;
+          if (t > 0.0 && std::abs(t - qz) < 0.05 * qz) z_plane = t;
         }
         if (z_plane > ez + params.shadow_tolerance) continue;
       }
@@ -299,10 +357,10 @@ DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, con
       }
 
       if (params.specular) {
-        // Mirror of the emitter ray about the normal; near the camera direction the spot saturates.
-        const Eigen::Vector3d incident = -to_emitter;
-        const Eigen::Vector3d mirror = incident - 2.0 * incident.dot(n) * n;
-        if (mirror.dot(to_camera) > cos_cone) continue;
+        // Mirror of the emitter ray about the normal, m = -e + 2 (e.n) n, against the direction to
+        // the camera c = -p/|p|: m.c = -e.c + 2 cos_e cos_c. Near the camera direction the spot saturates.
+        const double e_dot_c = -(ex * px + ey * py + ez_ * pz) * inv_p;
+        if (-e_dot_c + 2.0 * cos_e * cos_c > cos_cone) continue;
       }
 
       if (params.axial_noise) {
@@ -320,10 +378,9 @@ DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, con
         }
       }
       if (params.quantization) z = static_cast<double>(round_to_long(z * inv_step)) * params.quantization_step;
-      if (z > kNear) out.at(u, v) = static_cast<float>(z);
+      if (z > kNear) out_row[u] = static_cast<float>(z);
     }
   }
-  return out;
 }
 
 }  // namespace render_detail

@@ -245,6 +245,41 @@ TEST(RangeFinder, UnoccludedCountsMatchAFullRenderOfTheObjectAlone) {
   EXPECT_EQ(vis[3].fraction, 0.0);
 }
 
+TEST(RangeFinder, RememberedUnoccludedCountsFollowMovedObjectsAndCameras) {
+  // Counts of unmoved objects are remembered between calls; a moved object or camera must get the
+  // count of a fresh range finder, never the stale one.
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  RangeFinder fresh(default_intrinsics(), BinParams{});
+  const int box = rf.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  const int box_fresh = fresh.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  std::vector<RenderInstance> inst = {{box, 1, pose_from_xyz_rpy({0.05, 0.0, 0.1}, {0.2, 0.1, 0.3})},
+                                      {box, 2, pose_from_xyz_rpy({-0.1, 0.05, 0.05}, {0.0, 0.0, 0.0})}};
+  auto counts_fresh = [&](const std::vector<RenderInstance>& in, const Pose& X_WC) {
+    std::vector<RenderInstance> copy = in;
+    for (auto& r : copy) r.mesh = box_fresh;
+    std::vector<std::size_t> n;
+    for (const auto& v : fresh.visibility(copy, X_WC)) n.push_back(v.unoccluded_pixels);
+    return n;
+  };
+  auto counts = [&](const std::vector<RenderInstance>& in, const Pose& X_WC) {
+    std::vector<std::size_t> n;
+    for (const auto& v : rf.visibility(in, X_WC)) n.push_back(v.unoccluded_pixels);
+    return n;
+  };
+  const Pose X_WC = camera_above(1.0);
+  const auto first = counts(inst, X_WC);
+  EXPECT_EQ(counts(inst, X_WC), first);
+  EXPECT_EQ(first, counts_fresh(inst, X_WC));
+  inst[0].X_WO = pose_from_xyz_rpy({0.05, 0.0, 0.3}, {1.2, 0.1, 0.3});  // nearer and on its side
+  const auto moved = counts(inst, X_WC);
+  EXPECT_NE(moved[0], first[0]);
+  EXPECT_EQ(moved[1], first[1]);
+  EXPECT_EQ(moved, counts_fresh(inst, X_WC));
+  const Pose higher = camera_above(1.5);
+  EXPECT_EQ(counts(inst, higher), counts_fresh(inst, higher));
+  EXPECT_LT(counts(inst, higher)[1], first[1]);
+}
+
 TEST(RangeFinder, TwoRangeFindersInterleavedGiveTheSameImages) {
   RangeFinder a(default_intrinsics(), BinParams{});
   CameraIntrinsics small;

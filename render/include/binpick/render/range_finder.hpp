@@ -96,6 +96,9 @@ class RangeFinder {
   /// @throws InputError on out-of-range sensor parameters (message names the key).
   [[nodiscard]] DepthImage sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
                                  const SensorParams& params, Rng& rng) const;
+  /// The same into `out`, reusing its storage.
+  void sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
+             const SensorParams& params, Rng& rng, DepthImage& out) const;
 
   /// Visible pixel count and fraction per instance (same order as `instances`); an instance with
   /// label 0 shares its visible count with the bin.
