@@ -161,6 +161,20 @@ void BM_Visibility20(benchmark::State& state) {
 }
 BENCHMARK(BM_Visibility20)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
+// The same when every object has moved since the last call: each is drawn alone again (the
+// remembered counts of unmoved objects, as in BM_Visibility20, cost almost nothing).
+void BM_Visibility20AllMoved(benchmark::State& state) {
+  BinScene& s = scene();
+  const Frame f = s.rf.render(s.instances, s.X_WC);
+  std::vector<RenderInstance> moved = s.instances;
+  for (auto _ : state) {
+    for (auto& r : moved) r.X_WO.translation().x() += 1e-9;  // a new pose, the same picture
+    auto v = s.rf.visibility(f, moved, s.X_WC);
+    benchmark::DoNotOptimize(v.data());
+  }
+}
+BENCHMARK(BM_Visibility20AllMoved)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
 void dump(const std::filesystem::path& dir) {
   BinScene& s = scene();
   std::filesystem::create_directories(dir);

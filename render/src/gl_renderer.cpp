@@ -44,6 +44,16 @@ void main() {
 }
 )";
 
+// Depth-only passes (emitter, lone objects) write no colour: the z-buffer is the whole output.
+const char* const kDepthVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position_O;
+uniform mat4 clip_from_object;
+void main() { gl_Position = clip_from_object * vec4(position_O, 1.0); }
+)";
+const char* const kDepthFragmentShader = R"(#version 330 core
+void main() {}
+)";
+
 GLuint compile(GLenum type, const char* source) {
   const GLuint shader = glCreateShader(type);
   glShaderSource(shader, 1, &source, nullptr);
@@ -56,6 +66,25 @@ GLuint compile(GLenum type, const char* source) {
     throw std::runtime_error(std::string("render: shader compilation failed: ") + log);
   }
   return shader;
+}
+
+GLuint link(const char* vertex_source, const char* fragment_source) {
+  const GLuint vs = compile(GL_VERTEX_SHADER, vertex_source);
+  const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source);
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vs);
+  glAttachShader(program, fs);
+  glLinkProgram(program);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  glDeleteShader(vs);
+  glDeleteShader(fs);
+  if (ok != GL_TRUE) {
+    char log[2048] = {0};
+    glGetProgramInfoLog(program, sizeof(log) - 1, nullptr, log);
+    throw std::runtime_error(std::string("render: shader link failed: ") + log);
+  }
+  return program;
 }
 
 // OpenCV intrinsics -> clip space. Window x = u + 0.5 (GL pixel centres at half integers) and
@@ -89,6 +118,8 @@ struct GlRenderer::State {
   int default_height = 1;
   GLuint program = 0;
   GLint u_clip = -1, u_camera = -1, u_label = -1;
+  GLuint depth_program = 0;
+  GLint u_depth_clip = -1;
   GLuint fbo = 0, color_normal_z = 0, color_label = 0, depth = 0;
   int fbo_width = 0, fbo_height = 0;
   int max_size = 0;
@@ -146,24 +177,12 @@ GlRenderer::GlRenderer(int width, int height) : s_(std::make_unique<State>()) {
   s_->default_buffer.assign(4 * s_->default_width * s_->default_height, 0);
   s_->make_current();
 
-  const GLuint vs = compile(GL_VERTEX_SHADER, kVertexShader);
-  const GLuint fs = compile(GL_FRAGMENT_SHADER, kFragmentShader);
-  s_->program = glCreateProgram();
-  glAttachShader(s_->program, vs);
-  glAttachShader(s_->program, fs);
-  glLinkProgram(s_->program);
-  GLint ok = GL_FALSE;
-  glGetProgramiv(s_->program, GL_LINK_STATUS, &ok);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
-  if (ok != GL_TRUE) {
-    char log[2048] = {0};
-    glGetProgramInfoLog(s_->program, sizeof(log) - 1, nullptr, log);
-    throw std::runtime_error(std::string("render: shader link failed: ") + log);
-  }
+  s_->program = link(kVertexShader, kFragmentShader);
   s_->u_clip = glGetUniformLocation(s_->program, "clip_from_object");
   s_->u_camera = glGetUniformLocation(s_->program, "camera_from_object");
   s_->u_label = glGetUniformLocation(s_->program, "label");
+  s_->depth_program = link(kDepthVertexShader, kDepthFragmentShader);
+  s_->u_depth_clip = glGetUniformLocation(s_->depth_program, "clip_from_object");
 
   GLint max_rb = 0, max_vp[2] = {0, 0};
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
@@ -192,6 +211,7 @@ GlRenderer::~GlRenderer() {
     const GLuint rbs[3] = {s_->color_normal_z, s_->color_label, s_->depth};
     glDeleteRenderbuffers(3, rbs);
     glDeleteProgram(s_->program);
+    glDeleteProgram(s_->depth_program);
   } catch (const std::exception& e) {
     spdlog::warn("render: cleanup failed: {}", e.what());
   }
@@ -292,6 +312,47 @@ void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::ve
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   if (const GLenum err = glGetError(); err != GL_NO_ERROR)
     throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while rendering");
+}
+
+void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
+                            const PixelRect& r, std::vector<float>& z) {
+  s_->make_current();
+  s_->ensure_fbo(K.width, K.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
+  glViewport(0, 0, K.width, K.height);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(r.x, r.y, r.width, r.height);
+  const GLenum none[2] = {GL_NONE, GL_NONE};
+  glDrawBuffers(2, none);
+  glClearDepth(1.0);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glUseProgram(s_->depth_program);
+  const Eigen::Matrix4d P = projection(K);
+  const Pose X_CW = X_WC.inverse();
+  for (const DrawItem& item : items) {
+    const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
+    const Eigen::Matrix4f clip = (P * (X_CW * item.X_WO).matrix()).cast<float>();
+    glUniformMatrix4fv(s_->u_depth_clip, 1, GL_FALSE, clip.data());
+    glBindVertexArray(g.vao);
+    glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
+  }
+  glBindVertexArray(0);
+  const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
+  z.resize(n);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(r.x, r.y, r.width, r.height, GL_DEPTH_COMPONENT, GL_FLOAT, z.data());
+  // Window depth d in [0, 1] back to camera z: z_ndc = 2d - 1 = (f + n)/(f - n) - 2fn / ((f - n) z).
+  // With a 32-bit float depth buffer the error is ~z²·6e-8/n: 6 µm at 1 m.
+  const double f = kFar, nr = kNear;
+  for (float& d : z) {
+    const double z_ndc = 2.0 * d - 1.0;
+    d = d < 1.0f ? static_cast<float>(2.0 * f * nr / ((f + nr) - z_ndc * (f - nr))) : 0.0f;
+  }
+  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, buffers);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while rendering depth");
 }
 
 }  // namespace binpick::render_detail

@@ -49,6 +49,7 @@ struct RangeFinder::Impl {
   bool draw_bin = true;
   mutable RawPass pass;  // reused buffers
   mutable render_detail::EmitterView emitter;  // reused emitter buffer
+  mutable std::vector<float> lone_z;           // reused lone-object depth
 
   // How many pixels an instance covers alone depends only on its mesh and its pose in the camera:
   // between two frames of a pick loop most objects have not moved (bit for bit), so their lone
@@ -215,12 +216,8 @@ void RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstance>& i
       Pose X_CE = Pose::Identity();
       X_CE.translation() = params.emitter_offset_C;
       const auto items = impl_->items(instances, impl_->draw_bin);
-      RawPass& pass = impl_->pass;
-      impl_->gl->draw(*E, X_WC * X_CE, items, true, false, pass);
+      impl_->gl->draw_depth(*E, X_WC * X_CE, items, render_detail::PixelRect{0, 0, E->width, E->height}, emitter.z);
       emitter.K = *E;
-      const std::size_t n = static_cast<std::size_t>(E->width) * E->height;
-      emitter.z.resize(n);
-      for (std::size_t i = 0; i < n; ++i) emitter.z[i] = pass.normal_z[4 * i + 3];
       have_emitter = true;
     }
   }
@@ -255,9 +252,9 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
       std::size_t count = 0;
       const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_CO, impl_->K);
       if (rect.width > 0 && rect.height > 0) {  // else entirely outside the image
-        RawPass& pass = impl_->pass;
-        impl_->gl->draw(impl_->K, X_WC, {items[i]}, true, false, rect, pass);
-        for (std::size_t k = 3; k < pass.normal_z.size(); k += 4) count += (pass.normal_z[k] != 0.0f) ? 1 : 0;
+        std::vector<float>& z = impl_->lone_z;
+        impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);
+        for (const float zi : z) count += (zi != 0.0f) ? 1 : 0;
       }
       if (impl_->alone_pixels.size() >= Impl::kMaxAloneEntries) impl_->alone_pixels.clear();
       cached = impl_->alone_pixels.emplace(key, count).first;

@@ -13,7 +13,7 @@
 namespace binpick::render_detail {
 
 /// The emitter's view: a pinhole at e_C with the camera's orientation, and its z-depth per pixel
-/// (emitter frame; <= 0 = nothing or a back face, i.e. not lit).
+/// (emitter frame; 0 = nothing, i.e. not lit).
 struct EmitterView {
   CameraIntrinsics K;
   std::vector<float> z;
