@@ -260,6 +260,7 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
   const bool jitter = params.lateral_noise && params.sigma_lateral_px > 0.0;
   // Any depth jump beyond this is a different surface: never interpolate across it.
   const double interp_jump = params.edge_holes ? params.edge_jump : 0.01;
+  const double inv_efx = emitter ? 1.0 / emitter->K.fx : 0.0, inv_efy = emitter ? 1.0 / emitter->K.fy : 0.0;
 
   // Per image, once: 1/z (interpolated below instead of four divisions a pixel) and the edge mask.
   thread_local std::vector<double> inv_z;
@@ -337,7 +338,7 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
         // Compare against this surface's plane through the emitter pixel centre: a slanted face
         // changes depth within one emitter pixel by more than the tolerance.
         double z_plane = qz;
-        const double rx = (qu - E.cx) / E.fx, ry = (qv - E.cy) / E.fy;
+        const double rx = (qu - E.cx) * inv_efx, ry = (qv - E.cy) * inv_efy;
         const double denom = nx * rx + ny * ry + nz;
         if (std::abs(denom) > 1e-9) {
           const double t = (nx * qx + ny * qy + nz * qz) / denom;
@@ -347,10 +348,13 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
       }
 
       if (params.grazing_dropout && (cos_c < cos_start || cos_e < cos_start)) {
-        const double pc = grazing_drop_probability(std::acos(std::clamp(cos_c, -1.0, 1.0)), params.grazing_start,
-                                                   params.grazing_end);
-        const double pe = grazing_drop_probability(std::acos(std::clamp(cos_e, -1.0, 1.0)), params.grazing_start,
-                                                   params.grazing_end);
+        // acos only where the ramp can be non-zero (cos below cos(grazing_start)).
+        const double pc = cos_c < cos_start ? grazing_drop_probability(std::acos(std::clamp(cos_c, -1.0, 1.0)),
+                                                                       params.grazing_start, params.grazing_end)
+                                            : 0.0;
+        const double pe = cos_e < cos_start ? grazing_drop_probability(std::acos(std::clamp(cos_e, -1.0, 1.0)),
+                                                                       params.grazing_start, params.grazing_end)
+                                            : 0.0;
         const double keep = (1.0 - pc) * (1.0 - pe);
         if (keep <= 0.0) continue;
         if (keep < 1.0 && uniform01(row_rng) >= keep) continue;
