@@ -10,6 +10,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <stdexcept>
 #include <string>
 
@@ -107,7 +108,30 @@ struct GpuMesh {
   GLuint vao = 0;
   GLuint vbo = 0;
   GLsizei vertex_count = 0;
+  // A closed, outward mesh seen from outside shows only front faces first along every ray, so its
+  // back faces can be culled without changing a pixel (about half the raster work). Near or inside
+  // the box the near plane may cut it open (or the camera is inside a solid, which must show).
+  bool closed = false;
+  Aabb box_O;
 };
+
+// Whether X_WC's centre is clear of the mesh box by more than the near plane can cut into it: the
+// frustum nearer than kNear reaches kNear·|(x/z, y/z, 1)| from the centre, below 2·kNear·(1 + tan)
+// for any sane field of view.
+bool may_cull(const GpuMesh& g, const CameraIntrinsics& K, const Pose& X_CO) {
+  if (!g.closed || g.box_O.empty()) return false;
+  const double tan_max = std::max({K.cx + 1.0, K.width - K.cx, 1.0}) / K.fx + std::max({K.cy + 1.0, K.height - K.cy, 1.0}) / K.fy;
+  const double margin = 2.0 * kNear * (1.0 + tan_max);
+  const Eigen::Vector3d c_O = X_CO.inverse().translation();  // the camera centre in the object frame
+  return ((c_O.array() < g.box_O.min.array() - margin) || (c_O.array() > g.box_O.max.array() + margin)).any();
+}
+
+void set_culling(bool cull) {
+  if (cull)
+    glEnable(GL_CULL_FACE);
+  else
+    glDisable(GL_CULL_FACE);
+}
 
 }  // namespace
 
@@ -191,7 +215,12 @@ GlRenderer::GlRenderer(int width, int height) : s_(std::make_unique<State>()) {
 
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);  // back faces must be seen to detect a camera inside a solid
+  // Back faces must be seen to detect a camera inside a solid: culled per draw only where that
+  // cannot happen (may_cull). Front faces wind clockwise in window coordinates, because image
+  // rows run down (see projection()).
+  glDisable(GL_CULL_FACE);
+  glFrontFace(GL_CW);
+  glCullFace(GL_BACK);
   glDisable(GL_BLEND);
   if (const GLenum err = glGetError(); err != GL_NO_ERROR)
     throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " during setup");
@@ -236,6 +265,8 @@ int GlRenderer::upload(const TriangleMesh& mesh) {
   }
   GpuMesh g;
   g.vertex_count = static_cast<GLsizei>(data.size() / 6);
+  g.closed = mesh.is_watertight() && mesh.volume() > 0.0;
+  g.box_O = mesh.bounding_box();
   glGenVertexArrays(1, &g.vao);
   glBindVertexArray(g.vao);
   glGenBuffers(1, &g.vbo);
@@ -280,9 +311,11 @@ void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::ve
   for (const DrawItem& item : items) {
     const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
     // Compose in double, convert once: float only sees object-sized coordinates.
-    const Eigen::Matrix4d X_CO = (X_CW * item.X_WO).matrix();
+    const Pose X_CO_pose = X_CW * item.X_WO;
+    const Eigen::Matrix4d X_CO = X_CO_pose.matrix();
     const Eigen::Matrix4f clip = (P * X_CO).cast<float>();
     const Eigen::Matrix4f camera = X_CO.cast<float>();
+    set_culling(may_cull(g, K, X_CO_pose));
     glUniformMatrix4fv(s_->u_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
     glUniformMatrix4fv(s_->u_camera, 1, GL_FALSE, camera.data());
     glUniform1f(s_->u_label, item.label);
@@ -290,6 +323,7 @@ void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::ve
     glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
   }
   glBindVertexArray(0);
+  glDisable(GL_CULL_FACE);
 
   out.width = r.width;
   out.height = r.height;
@@ -331,12 +365,15 @@ void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const s
   const Pose X_CW = X_WC.inverse();
   for (const DrawItem& item : items) {
     const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
-    const Eigen::Matrix4f clip = (P * (X_CW * item.X_WO).matrix()).cast<float>();
+    const Pose X_CO = X_CW * item.X_WO;
+    const Eigen::Matrix4f clip = (P * X_CO.matrix()).cast<float>();
     glUniformMatrix4fv(s_->u_depth_clip, 1, GL_FALSE, clip.data());
+    set_culling(may_cull(g, K, X_CO));
     glBindVertexArray(g.vao);
     glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
   }
   glBindVertexArray(0);
+  glDisable(GL_CULL_FACE);
   const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
   z.resize(n);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);

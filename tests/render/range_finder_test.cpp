@@ -4,10 +4,13 @@
 
 #include "binpick/core/error.hpp"
 #include "render_test_util.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <string>
 
 namespace binpick {
 namespace {
@@ -303,6 +306,52 @@ TEST(RangeFinder, TwoRangeFindersInterleavedGiveTheSameImages) {
   EXPECT_NEAR(fb.depth.at(80, 60), 1.0 - 0.05 - 0.01, 2e-3);
   ASSERT_EQ(fa1.depth.depth.size(), fa2.depth.depth.size());
   EXPECT_EQ(0, std::memcmp(fa1.depth.depth.data(), fa2.depth.depth.data(), fa1.depth.depth.size() * sizeof(float)));
+}
+
+// The same surface with every triangle on its own vertices: not closed by index, so never culled.
+TriangleMesh unwelded(const TriangleMesh& m) {
+  TriangleMesh out;
+  for (const auto& t : m.triangles) {
+    const int base = static_cast<int>(out.vertices.size());
+    for (int k = 0; k < 3; ++k) out.vertices.push_back(m.vertices[static_cast<std::size_t>(t[k])]);
+    out.triangles.emplace_back(base, base + 1, base + 2);
+  }
+  return out;
+}
+
+TEST(RangeFinder, CullingBackFacesOfClosedMeshesChangesNoPixel) {
+  // Closed meshes seen from outside are drawn with back faces culled; the images (depth, labels,
+  // normals, sensed depth, visibility) must be bit-identical to drawing every face. Includes the
+  // project casting, an object nearly touching the camera (no culling there) and the bin.
+  const TriangleMesh casting = load_mesh(std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.stl");
+  const TriangleMesh box = make_box_mesh({0.05, 0.03, 0.02});
+  ASSERT_TRUE(casting.is_watertight());
+  ASSERT_TRUE(box.is_watertight());
+  RangeFinder culled(default_intrinsics(), BinParams{});
+  RangeFinder full(default_intrinsics(), BinParams{});
+  const int c1 = culled.add_mesh(casting), b1 = culled.add_mesh(box);
+  const int c2 = full.add_mesh(unwelded(casting)), b2 = full.add_mesh(unwelded(box));
+  ASSERT_EQ(c1, c2);
+  ASSERT_EQ(b1, b2);
+  std::vector<RenderInstance> inst;
+  for (int i = 0; i < 12; ++i) {
+    const double a = 0.7 * i;
+    inst.push_back({i % 2 ? b1 : c1, i + 1,
+                    pose_from_xyz_rpy({0.12 * std::cos(a), 0.09 * std::sin(a), 0.03 + 0.01 * i}, {a, 0.5 * a, 1.3 * a})});
+  }
+  // 3 cm below the camera (inside the no-cull margin), over the right part of the image.
+  inst.push_back({b1, 13, pose_from_xyz_rpy({0.03, 0.0, 0.95}, {0.0, 0.0, 0.0})});
+  const Pose X_WC = camera_above(1.0);
+  const Frame a = culled.render(inst, X_WC), b = full.render(inst, X_WC);
+  ASSERT_EQ(0, std::memcmp(a.depth.depth.data(), b.depth.depth.data(), a.depth.depth.size() * sizeof(float)));
+  EXPECT_EQ(a.label.label, b.label.label);
+  EXPECT_EQ(0, std::memcmp(a.normals_C.data(), b.normals_C.data(), a.normals_C.size() * sizeof(Eigen::Vector3f)));
+  Rng r1(5), r2(5);
+  const DepthImage sa = culled.sense(a, inst, X_WC, SensorParams{}, r1), sb = full.sense(b, inst, X_WC, SensorParams{}, r2);
+  EXPECT_EQ(0, std::memcmp(sa.depth.data(), sb.depth.data(), sa.depth.size() * sizeof(float)));
+  const auto va = culled.visibility(a, inst, X_WC), vb = full.visibility(b, inst, X_WC);
+  for (std::size_t i = 0; i < inst.size(); ++i) EXPECT_EQ(va[i].unoccluded_pixels, vb[i].unoccluded_pixels) << i;
+  EXPECT_GT(a.depth.valid_count(), 1000u);
 }
 
 TEST(RangeFinder, BinMeshIsClosedAndSized) {
