@@ -2,8 +2,14 @@
 // presets), which the synthetic scenes of bench_features.cpp only approximate. The frames come from
 // a folder of `binpick render` outputs (<dir>/<name>/{depth.png,camera.json}, e.g. the cache of
 // heap_recall.py) named by BINPICK_BENCH_FRAMES; without it the benchmark is skipped.
+// BM_RecognizeHeapFrames runs the whole recognize() with the casting model and scenes/default.yaml's
+// recognition parameters and prints the per-stage medians.
 #include "binpick/core/depth_image.hpp"
+#include "binpick/core/model_io.hpp"
+#include "binpick/core/scene.hpp"
+#include "binpick/core/source_paths.hpp"
 #include "binpick/recognition/features.hpp"
+#include "binpick/recognition/recognize.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -18,6 +24,7 @@ namespace {
 struct Frame {
   binpick::DepthImage depth;
   binpick::CameraIntrinsics intrinsics;
+  binpick::Camera camera;
 };
 
 const std::vector<Frame>& frames() {
@@ -32,7 +39,7 @@ const std::vector<Frame>& frames() {
     std::sort(folders.begin(), folders.end());
     for (const auto& f : folders) {
       const binpick::CameraFile cam = binpick::read_camera_json(f / "camera.json");
-      out.push_back({binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics});
+      out.push_back({binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics, cam.camera});
     }
     return out;
   }();
@@ -82,6 +89,49 @@ void BM_ExtractFeaturesHeapFrames(benchmark::State& state) {
   state.counters["cylinders_per_frame"] = cylinders / n;
 }
 
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+void BM_RecognizeHeapFrames(benchmark::State& state) {
+  const std::vector<Frame>& all = frames();
+  if (all.empty()) {
+    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+    return;
+  }
+  const std::filesystem::path root = BINPICK_SOURCE_DIR;
+  const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
+  const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
+  // Per frame, summed over the runs: features, positions (incl. possible), refine (incl. verify), total.
+  const std::size_t n = all.size();
+  std::vector<double> features(n), positions(n), refine(n), total(n);
+  double detected = 0.0;
+  std::size_t runs = 0;
+  for (auto _ : state) {
+    detected = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto r = binpick::recognition::recognize(models, all[k].depth, all[k].camera, params);
+      benchmark::DoNotOptimize(r.detected.data());
+      features[k] += r.stats.features_ms;
+      positions[k] += r.stats.positions_ms + r.stats.possible_ms;
+      refine[k] += r.stats.refine_ms;
+      total[k] += r.stats.total_ms;
+      detected += static_cast<double>(r.detected.size());
+    }
+    ++runs;
+  }
+  for (auto* v : {&features, &positions, &refine, &total})
+    for (double& x : *v) x /= static_cast<double>(runs);
+  state.counters["frames"] = static_cast<double>(n);
+  state.counters["features_ms_med"] = median_of(features);
+  state.counters["positions_ms_med"] = median_of(positions);
+  state.counters["refine_verify_ms_med"] = median_of(refine);
+  state.counters["total_ms_med"] = median_of(total);
+  state.counters["detected_per_frame"] = detected / static_cast<double>(n);
+}
+
 }  // namespace
 
 BENCHMARK(BM_ExtractFeaturesHeapFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecognizeHeapFrames)->Unit(benchmark::kMillisecond);

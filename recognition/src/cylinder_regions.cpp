@@ -256,8 +256,10 @@ std::vector<SceneCylinder> extract_cylinders(const Cloud& cloud, const CameraInt
     for (int p = 0; p < P; ++p) thin[p] = planes[p].rect_half_v < kThinPlaneHalfWidth;
     const float ifx = static_cast<float>(1.0 / K.fx);
     const float cos_turn = static_cast<float>(std::cos(kNeighbourMaxTurn));
+    // The label first: most pixels belong to a wide plane, and the scan over the whole image then
+    // never reads their normals.
     const auto candidate = [&](int i) {
-      return cloud.has_normal(i) && (label[i] < 0 || thin[label[i]]);
+      return (label[i] < 0 || thin[label[i]]) && cloud.has_normal(i);
     };
     static thread_local ImageBuffer<char> seen;  // reused between frames (see features.cpp)
     static thread_local std::vector<int> queue;

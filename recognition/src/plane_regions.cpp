@@ -191,9 +191,14 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   });
 
   // 2. Region growing. `order` holds every region's pixels, one contiguous run per region.
+  // `growable` (free and with a normal) is the first test on every neighbour, most of which are
+  // already taken: one byte per pixel stays in cache where the label and the normal do not.
   static thread_local ImageBuffer<int> order;  // reused between frames (see features.cpp)
+  static thread_local std::vector<std::uint8_t> growable;
   order.clear();
   order.reserve(static_cast<std::size_t>(N));
+  growable.resize(static_cast<std::size_t>(N));
+  for (int i = 0; i < N; ++i) growable[i] = cloud.has_normal(i) ? 1 : 0;
   std::vector<Region> regions;
   // Float tests in the hot loop (n·p ≈ 1 m keeps ~0.1 µm resolution).
   const float cos_tol_f = static_cast<float>(cos_tol);
@@ -224,8 +229,9 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
     for (int v = by * kBlock; v < (by + 1) * kBlock; ++v) {
       for (int u = bx * kBlock; u < (bx + 1) * kBlock; ++u) {
         const int i = v * W + u;
-        if (label[i] == kFree && cloud.has_normal(i) && accept(i, r)) {
+        if (growable[i] && accept(i, r)) {
           label[i] = rid;
+          growable[i] = 0;
           order.push_back(i);
           r.m.add(cloud.points[i]);
         }
@@ -238,9 +244,10 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
       const float tol = jump_tolerance(cloud.points[i].z(), ifx, 1);
       const int nb[4] = {u > 0 ? i - 1 : -1, u + 1 < W ? i + 1 : -1, v > 0 ? i - W : -1, v + 1 < H ? i + W : -1};
       for (int j : nb) {
-        if (j < 0 || label[j] != kFree || !cloud.has_normal(j)) continue;
+        if (j < 0 || !growable[j]) continue;
         if (std::abs(cloud.points[j].z() - cloud.points[i].z()) >= tol || !accept(j, r)) continue;
         label[j] = rid;
+        growable[j] = 0;
         order.push_back(j);
         r.m.add(cloud.points[j]);
       }
@@ -264,7 +271,10 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
     if (fitted && is_curved(cloud, order.data() + start, count, r.n, r.d, c))
       release = kCurved;
     if (!fitted || release == kCurved) {
-      for (std::size_t k = start; k < order.size(); ++k) label[order[k]] = release;
+      for (std::size_t k = start; k < order.size(); ++k) {
+        label[order[k]] = release;
+        growable[order[k]] = release == kFree ? 1 : 0;  // every pixel taken had a normal
+      }
       order.resize(start);
       continue;
     }
@@ -346,12 +356,19 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
       const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
       if (pairs.empty() || pairs.back() != key) pairs.push_back(key);
     };
-    for (int v = 0; v < H; ++v)
+    // Most pixels are inside one region or in none: only a pixel of a plane whose right or lower
+    // neighbour holds another plane reaches consider() (same pairs, and they are sorted below).
+    for (int v = 0; v < H; ++v) {
+      const int* row = label.data() + static_cast<std::size_t>(v) * W;
+      const int* below = v + 1 < H ? row + W : nullptr;
       for (int u = 0; u < W; ++u) {
+        const int a = row[u];
+        if (a < 0) continue;
         const int i = v * W + u;
-        if (u + 1 < W) consider(i, i + 1);
-        if (v + 1 < H) consider(i, i + W);
+        if (u + 1 < W && row[u + 1] != a && row[u + 1] >= 0) consider(i, i + 1);
+        if (below != nullptr && below[u] != a && below[u] >= 0) consider(i, i + W);
       }
+    }
     std::sort(pairs.begin(), pairs.end());
     pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
     for (const std::uint64_t key : pairs) {

@@ -2,9 +2,11 @@
 #include "binpick/recognition/verify.hpp"
 
 #include "binpick/core/error.hpp"
+#include "verify_detail.hpp"
 
 #include <cmath>
 #include <string>
+#include <vector>
 
 namespace binpick::recognition {
 
@@ -24,9 +26,33 @@ TriangleMesh box_mesh(const OrientedBox& box) {
   return m;
 }
 
+// std::lround for a value in (-0.5, 2^31) without the out-of-line libm call: the fraction left by
+// truncation is exact, so the result is bit-for-bit lround's (halves away from zero).
+int round_half_away(double x) {
+  const int k = static_cast<int>(x);
+  return k + (x - k >= 0.5 ? 1 : 0);
+}
+
+// std::fmod(x, 1.0) for x >= 0 (equally exact), inline: the dense reference samples run it millions
+// of times per frame.
+double fraction(double x) { return x - static_cast<double>(static_cast<long long>(x)); }
+
+// A sample facing the camera inside the image: its pixel and predicted depth.
+struct Projected {
+  int u, v;
+  double z;
+};
+
 // A sample projected next to a depth edge may round onto the far side of it; only when the whole
 // 3x3 neighbourhood lies beyond the sample does the image really see through the surface.
 bool farther_around(const DepthImage& depth, int u, int v, double z_limit) {
+  if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {  // inside: no bounds to test
+    const float* row = depth.depth.data() + static_cast<std::size_t>(v - 1) * depth.width + (u - 1);
+    for (int dv = 0; dv < 3; ++dv, row += depth.width)
+      for (int du = 0; du < 3; ++du)
+        if (std::isfinite(row[du]) && static_cast<double>(row[du]) <= z_limit) return false;
+    return true;
+  }
   for (int dv = -1; dv <= 1; ++dv)
     for (int du = -1; du <= 1; ++du) {
       const int uu = u + du, vv = v + dv;
@@ -45,6 +71,11 @@ SurfaceSamples sample_surface(const ObjectModel& model, double spacing) {
   SurfaceSamples s;
   s.spacing = spacing;
   const double per_area = 1.0 / (spacing * spacing);
+  double total_area = 0.0;
+  for (const auto& tri : mesh.triangles)
+    total_area += 0.5 * (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]).norm();
+  s.p_O.reserve(static_cast<std::size_t>(total_area * per_area) + 2);
+  s.n_O.reserve(s.p_O.capacity());
   double carry = 0.0;  // error diffusion: small triangles still add up to their share
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const Eigen::Vector3i tri = mesh.triangles[t];
@@ -59,7 +90,7 @@ SurfaceSamples sample_surface(const ObjectModel& model, double spacing) {
     // R2 low-discrepancy points in the unit square, folded into the triangle.
     constexpr double kA1 = 0.7548776662466927, kA2 = 0.5698402909980532;
     for (int i = 0; i < k; ++i) {
-      double u = std::fmod(0.5 + kA1 * (i + 1), 1.0), v = std::fmod(0.5 + kA2 * (i + 1), 1.0);
+      double u = fraction(0.5 + kA1 * (i + 1)), v = fraction(0.5 + kA2 * (i + 1));
       if (u + v > 1.0) {
         u = 1.0 - u;
         v = 1.0 - v;
@@ -76,24 +107,57 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
   DepthSupport d;
   const Eigen::Matrix3d R = X_CO.linear();
   const Eigen::Vector3d t = X_CO.translation();
-  for (std::size_t i = 0; i < samples.p_O.size(); ++i) {
-    const Eigen::Vector3d p = R * samples.p_O[i] + t;
-    if (p.z() <= 1e-3 || (R * samples.n_O[i]).dot(p) >= 0.0) continue;  // behind, or facing away
-    const double uf = K.fx * p.x() / p.z() + K.cx, vf = K.fy * p.y() / p.z() + K.cy;
-    const int u = static_cast<int>(std::lround(uf)), v = static_cast<int>(std::lround(vf));
-    if (u < 0 || v < 0 || u >= depth.width || v >= depth.height) continue;
-    ++d.facing;
-    const float z = depth.at(u, v);
-    if (!std::isfinite(z)) continue;
-    ++d.measured;
-    const double dz = static_cast<double>(z) - p.z();
-    if (std::abs(dz) <= inlier_tol) {
-      ++d.inliers;
-      if (keep_pixels) d.inlier_pixels.push_back(v * depth.width + u);
-    } else if (dz > through_margin && farther_around(depth, u, v, p.z() + through_margin)) {
-      ++d.through;
-    }
+  // The hot loop of verification (millions of samples per frame), in two passes. The first
+  // projects every sample without a data-dependent branch (about half face away: a branch on
+  // that mispredicts constantly); the second reads the depths, whose loads no longer wait behind
+  // mispredicted branches and so overlap. Samples are posed two at a time (pose_pair()). The
+  // arithmetic and the rounding are those of the plain version, bit for bit (test_verify.cpp holds
+  // it and compares count for count).
+  const std::size_t count = samples.p_O.size();
+  static thread_local std::vector<Projected> scratch;
+  scratch.resize(count);
+  Projected* out = scratch.data();
+  const double u_hi = depth.width - 0.5, v_hi = depth.height - 0.5;
+  std::size_t kept = 0;
+  // One sample posed and projected (uf = fx·x/z + cx, vf likewise), kept when it faces the camera
+  // inside the image.
+  const auto keep = [&](double uf, double vf, double z, double facing_dot) {
+    const bool front = !(z <= 1e-3) & !(facing_dot >= 0.0);  // else behind, or facing away
+    // lround(uf) lies in [0, width) exactly when uf does in (-0.5, width - 0.5); NaN fails too.
+    const bool inside = front & (uf > -0.5) & (uf < u_hi) & (vf > -0.5) & (vf < v_hi);
+    const int u = round_half_away(inside ? uf : 0.0), v = round_half_away(inside ? vf : 0.0);
+    out[kept] = {u, v, z};
+    kept += inside;
+  };
+  std::size_t i = 0;
+  for (; i + 1 < count; i += 2) {
+    const detail::PosedPair q = detail::pose_pair(R, t, samples.p_O[i], samples.p_O[i + 1], samples.n_O[i], samples.n_O[i + 1]);
+    const Eigen::Array2d uf = K.fx * q.x / q.z + K.cx, vf = K.fy * q.y / q.z + K.cy;
+    keep(uf[0], vf[0], q.z[0], q.facing_dot[0]);
+    keep(uf[1], vf[1], q.z[1], q.facing_dot[1]);
   }
+  if (i < count) {
+    const Eigen::Vector3d p = R * samples.p_O[i] + t;
+    keep(K.fx * p.x() / p.z() + K.cx, K.fy * p.y() / p.z() + K.cy, p.z(), (R * samples.n_O[i]).dot(p));
+  }
+  const float* image = depth.depth.data();
+  int measured = 0, inliers = 0;
+  for (std::size_t k = 0; k < kept; ++k) {
+    const int pixel = out[k].v * depth.width + out[k].u;
+    const float z = image[pixel];
+    const double dz = static_cast<double>(z) - out[k].z;
+    const bool finite = std::isfinite(z);
+    const bool inlier = std::abs(dz) <= inlier_tol;  // false for NaN
+    measured += finite;
+    inliers += inlier;
+    if (inlier && keep_pixels) d.inlier_pixels.push_back(pixel);
+    if (finite && !inlier && dz > through_margin &&
+        farther_around(depth, out[k].u, out[k].v, out[k].z + through_margin))
+      ++d.through;
+  }
+  d.facing = static_cast<int>(kept);
+  d.measured = measured;
+  d.inliers = inliers;
   return d;
 }
 

@@ -7,13 +7,54 @@
 #include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
 
+#include "../../recognition/src/verify_detail.hpp"
 #include "test_features_raycast.hpp"
 #include "test_recognize_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
+#include <limits>
+
 namespace binpick::recognition {
 namespace {
+
+// The plain form of depth_support() (std::lround, a branch per test), which the optimized one
+// must reproduce count for count and pixel for pixel.
+DepthSupport reference_support(const SurfaceSamples& samples, const Pose& X_CO, const DepthImage& depth,
+                               const CameraIntrinsics& K, double inlier_tol, double through_margin) {
+  DepthSupport d;
+  const Eigen::Matrix3d R = X_CO.linear();
+  const Eigen::Vector3d t = X_CO.translation();
+  for (std::size_t i = 0; i < samples.p_O.size(); ++i) {
+    const Eigen::Vector3d p = R * samples.p_O[i] + t;
+    if (p.z() <= 1e-3 || (R * samples.n_O[i]).dot(p) >= 0.0) continue;
+    const double uf = K.fx * p.x() / p.z() + K.cx, vf = K.fy * p.y() / p.z() + K.cy;
+    const int u = static_cast<int>(std::lround(uf)), v = static_cast<int>(std::lround(vf));
+    if (u < 0 || v < 0 || u >= depth.width || v >= depth.height) continue;
+    ++d.facing;
+    const float z = depth.at(u, v);
+    if (!std::isfinite(z)) continue;
+    ++d.measured;
+    const double dz = static_cast<double>(z) - p.z();
+    if (std::abs(dz) <= inlier_tol) {
+      ++d.inliers;
+      d.inlier_pixels.push_back(v * depth.width + u);
+    } else if (dz > through_margin) {
+      bool beyond = true;
+      for (int dv = -1; dv <= 1; ++dv)
+        for (int du = -1; du <= 1; ++du) {
+          const int uu = u + du, vv = v + dv;
+          if (uu < 0 || vv < 0 || uu >= depth.width || vv >= depth.height) continue;
+          const float zz = depth.at(uu, vv);
+          if (std::isfinite(zz) && static_cast<double>(zz) <= p.z() + through_margin) beyond = false;
+        }
+      if (beyond) ++d.through;
+    }
+  }
+  return d;
+}
 
 TEST(SampleSurface, CountFollowsAreaAndNormalsPointOutward) {
   const Eigen::Vector3d half(0.05, 0.03, 0.02);
@@ -51,6 +92,67 @@ TEST(DepthSupport, TruePoseIsConfirmedAndAShiftedOneIsSeenThrough) {
   // A sample hidden behind something nearer is neither confirmed nor contradicted.
   const DepthSupport behind = depth_support(s, testing::make_pose(R, {0.0, 0.0, 0.99}), depth, K, 0.004, 0.005);
   EXPECT_EQ(behind.through, 0);
+}
+
+// Bitwise equal doubles (0.0 and -0.0 differ; no NaN arises from these finite inputs).
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+TEST(DepthSupport, PosedPairsAreBitForBitEigensExpressions) {
+  Rng rng(5);
+  int mismatches = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+    const Eigen::Matrix3d R = testing::rot(axis, M_PI * uniform01(rng));
+    const Eigen::Vector3d t(0.3 * standard_normal(rng), 0.3 * standard_normal(rng), 1.0 + 0.1 * standard_normal(rng));
+    for (int k = 0; k < 200; ++k) {
+      Eigen::Vector3d p[2], n[2];
+      for (int s = 0; s < 2; ++s) {
+        p[s] = 0.05 * Eigen::Vector3d(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+        n[s] = Eigen::Vector3d(standard_normal(rng), standard_normal(rng), standard_normal(rng)).normalized();
+      }
+      const detail::PosedPair q = detail::pose_pair(R, t, p[0], p[1], n[0], n[1]);
+      for (int s = 0; s < 2; ++s) {
+        const Eigen::Vector3d want = R * p[s] + t;
+        const double dot = (R * n[s]).dot(want);
+        mismatches += !same_bits(q.x[s], want.x()) + !same_bits(q.y[s], want.y()) + !same_bits(q.z[s], want.z()) +
+                      !same_bits(q.facing_dot[s], dot);
+      }
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+}
+
+TEST(DepthSupport, MatchesThePlainFormOnRandomPosesHolesAndImageBorders) {
+  const Eigen::Vector3d half(0.05, 0.03, 0.02);
+  const ObjectModel box = testing::make_box_model(half, true);
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  scene.boxes.push_back({testing::rot(Eigen::Vector3d(1.0, 0.6, 0.0), 0.6), Eigen::Vector3d(0.05, 0.0, 0.95), half});
+  const CameraIntrinsics K;
+  DepthImage depth = test::render(scene, K);
+  Rng rng(11);
+  for (int k = 0; k < 2000; ++k)  // holes, some inside the box's silhouette
+    depth.at(static_cast<int>(uniform01(rng) * (K.width - 1)), static_cast<int>(uniform01(rng) * (K.height - 1))) =
+        std::numeric_limits<float>::quiet_NaN();
+  const SurfaceSamples s = sample_surface(box, 0.003);
+  int through = 0, partial = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    // Poses near the box, across the image (partly outside it), and some behind the camera.
+    const Eigen::Vector3d c(0.8 * (uniform01(rng) - 0.5), 0.6 * (uniform01(rng) - 0.5), trial % 50 == 0 ? -0.02 : 0.9 + 0.1 * uniform01(rng));
+    const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+    const Pose X = testing::make_pose(testing::rot(axis, M_PI * uniform01(rng)), c);
+    const DepthSupport want = reference_support(s, X, depth, K, 0.004, 0.005);
+    const DepthSupport got = depth_support(s, X, depth, K, 0.004, 0.005, true);
+    EXPECT_EQ(got.facing, want.facing);
+    EXPECT_EQ(got.measured, want.measured);
+    EXPECT_EQ(got.inliers, want.inliers);
+    EXPECT_EQ(got.through, want.through);
+    EXPECT_EQ(got.inlier_pixels, want.inlier_pixels);
+    through += want.through > 0;
+    partial += want.facing > 0 && want.facing < static_cast<int>(s.p_O.size()) / 4;
+  }
+  EXPECT_GT(through, 10);  // the poses exercised every branch
+  EXPECT_GT(partial, 10);
 }
 
 TEST(RecognizeWithDepth, OneDetectionPerObjectAndNoneContradicted) {

@@ -1,0 +1,92 @@
+// Speed of depth_support() (verification, the largest share of recognition after the features) on
+// rendered heap frames: the casting's fine samples against each frame at the detected poses and at
+// poses shifted and turned off them (most hypotheses verification sees are wrong ones). Frames as
+// in bench_heap_frames.cpp (BINPICK_BENCH_FRAMES); without them the benchmark is skipped.
+#include "binpick/core/depth_image.hpp"
+#include "binpick/core/model_io.hpp"
+#include "binpick/core/scene.hpp"
+#include "binpick/core/source_paths.hpp"
+#include "binpick/recognition/recognize.hpp"
+#include "binpick/recognition/verify.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Case {
+  binpick::DepthImage depth;
+  binpick::CameraIntrinsics intrinsics;
+  std::vector<binpick::Pose> poses;  // X_CO
+};
+
+void BM_DepthSupportHeapFrames(benchmark::State& state) {
+  static const std::vector<Case> cases = [] {
+    std::vector<Case> out;
+    const char* dir = std::getenv("BINPICK_BENCH_FRAMES");
+    if (dir == nullptr || !std::filesystem::is_directory(dir)) return out;
+    const std::filesystem::path root = BINPICK_SOURCE_DIR;
+    const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
+    const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
+    std::vector<std::filesystem::path> folders;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+      if (std::filesystem::exists(e.path() / "depth.png") && std::filesystem::exists(e.path() / "camera.json"))
+        folders.push_back(e.path());
+    std::sort(folders.begin(), folders.end());
+    for (const auto& f : folders) {
+      const binpick::CameraFile cam = binpick::read_camera_json(f / "camera.json");
+      Case c{binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics, {}};
+      const auto r = binpick::recognition::recognize(models, c.depth, cam.camera, params);
+      for (const auto& d : r.detected) {
+        const binpick::Pose X_CO = cam.camera.X_WC.inverse() * d.X_WO;
+        for (int k = 0; k < 8; ++k) {  // the pose, then shifted up to 12 mm and turned up to 0.35 rad
+          binpick::Pose X = X_CO;
+          X.translation() += 0.003 * k * Eigen::Vector3d(k % 2 ? 1.0 : -1.0, k % 3 ? 0.5 : -0.5, k % 4 ? 0.3 : -0.3);
+          X.linear() = X.linear() * Eigen::AngleAxisd(0.05 * k, Eigen::Vector3d(1.0, k % 2, 0.5).normalized()).toRotationMatrix();
+          c.poses.push_back(X);
+        }
+      }
+      out.push_back(std::move(c));
+    }
+    return out;
+  }();
+  if (cases.empty()) {
+    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+    return;
+  }
+  const std::filesystem::path root = BINPICK_SOURCE_DIR;
+  const binpick::ObjectModel model = binpick::load_model(root / "models/casting/casting.yaml");
+  const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, 0.004);
+  long long calls = 0, inliers = 0;
+  for (auto _ : state)
+    for (const Case& c : cases)
+      for (const binpick::Pose& X : c.poses) {
+        const auto s = binpick::recognition::depth_support(samples, X, c.depth, c.intrinsics, 0.004, 0.005);
+        inliers += s.inliers;
+        ++calls;
+      }
+  benchmark::DoNotOptimize(inliers);
+  state.counters["samples_per_call"] = static_cast<double>(samples.p_O.size());
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(calls) * static_cast<double>(samples.p_O.size()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["inliers_per_call"] = static_cast<double>(inliers) / static_cast<double>(std::max(1LL, calls));
+}
+
+void BM_SampleSurfaceReference(benchmark::State& state) {
+  const binpick::ObjectModel model = binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
+  std::size_t n = 0;
+  for (auto _ : state) n = binpick::recognition::sample_surface(model, 0.0015).p_O.size();
+  state.counters["samples"] = static_cast<double>(n);
+}
+
+}  // namespace
+
+BENCHMARK(BM_DepthSupportHeapFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SampleSurfaceReference)->Unit(benchmark::kMillisecond);
