@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <memory>
 #include <set>
 #include <string>
 
@@ -119,7 +121,9 @@ constexpr double kSeeThroughMargin = 0.005;    // m: measured farther than the m
 constexpr double kMaxSeeThrough = 0.05;        // fraction of measured samples
 constexpr int kMinVerifySamples = 20;
 constexpr double kMaxPossibleSeeThrough = 0.5;  // possible objects: only clearly contradicted positions go
-constexpr double kMinInlierFraction = 0.35;    // of the samples facing the camera: explains enough of its surface
+// Of the samples facing the camera: explains enough of its surface (0.35 left partly covered
+// castings on light-section heaps just short; 0.3 measured over 20 seeds keeps precision).
+constexpr double kMinInlierFraction = 0.3;
 constexpr double kMinFreeInlierFraction = 0.5; // of a hypothesis' confirmed pixels not taken by a stronger one
 constexpr int kMinInliers = 10;
 // Low peaks tried as detections (measured on 20-seed heaps: 3 votes, these bounds keep precision).
@@ -132,6 +136,9 @@ constexpr double kFaceMinFill = 0.8;        // a single face seen whole: each re
 constexpr double kFaceSlack = 0.004;        // m a scene rectangle side may exceed the model's
 constexpr double kMinFaceShare = 0.3;       // of the largest face's area: faces large enough to pose from alone
 constexpr double kFaceMargin = 8.0;         // fine depth score the best turn of a face must lead the others by
+constexpr double kMaxFaceTurn = 0.16;       // rad: turns of a single face about its normal tried either way
+constexpr double kFaceTurnStep = 0.04;      // rad between them (then halved twice around the best)
+constexpr double kFaceShift = 0.002;        // m: shifts in the face's plane tried (then halved once)
 constexpr double kTwinMargin = 5.0;  // coarse depth score a half-turned twin must gain to replace a pose
 constexpr double kLineStep = 0.006;            // m between positions tried along a free line
 constexpr int kMaxLineSteps = 24;
@@ -155,7 +162,82 @@ double model_diameter(const ObjectModel& m) {
   return m.diameter > 0.0 ? m.diameter : 2.0 * m.boundary_box.half_extents.norm();
 }
 
+// Model-only data for verification, the same every frame: computed once per model content and
+// kept per thread (no locks; the closed loop recognizes the same models thousands of times).
+struct ModelSamples {
+  SurfaceSamples fine, coarse;
+  std::vector<NearSymmetry> flips;
+};
+
+// What sample_surface() and near_symmetries() read: the mesh (or, without one, the box) and the
+// box. Compared exactly after the hash matches, so a model changed in place is never confused.
+struct ModelKey {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+  Eigen::Matrix4d X_OB = Eigen::Matrix4d::Zero();
+  Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();
+  std::uint64_t hash = 0;
+
+  explicit ModelKey(const ObjectModel& m)
+      : vertices(m.mesh.vertices), triangles(m.mesh.triangles), X_OB(m.boundary_box.X_AB.matrix()),
+        half_extents(m.boundary_box.half_extents) {
+    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the raw bytes
+    auto mix = [&h](const void* data, std::size_t bytes) {
+      const auto* b = static_cast<const unsigned char*>(data);
+      for (std::size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+    };
+    mix(vertices.data(), vertices.size() * sizeof(Eigen::Vector3d));
+    mix(triangles.data(), triangles.size() * sizeof(Eigen::Vector3i));
+    mix(X_OB.data(), sizeof(double) * 16);
+    mix(half_extents.data(), sizeof(double) * 3);
+    hash = h;
+  }
+  bool operator==(const ModelKey& o) const {
+    return hash == o.hash && vertices == o.vertices && triangles == o.triangles && X_OB == o.X_OB &&
+           half_extents == o.half_extents;
+  }
+};
+
+constexpr std::size_t kModelCacheEntries = 8;
+
+struct ModelCache {
+  bool enabled = true;
+  std::vector<std::pair<ModelKey, std::shared_ptr<const ModelSamples>>> entries;  // oldest first
+};
+
+ModelCache& model_cache() {
+  thread_local ModelCache cache;
+  return cache;
+}
+
+std::shared_ptr<const ModelSamples> compute_model_samples(const ObjectModel& m) {
+  auto out = std::make_shared<ModelSamples>();
+  out->fine = sample_surface(m, kSampleSpacing);
+  out->coarse = sample_surface(m, kCoarseSpacing);
+  out->flips = near_symmetries(m, out->fine, sample_surface(m, kReferenceSpacing), kSymmetryTolerance, kMinNearSymmetry);
+  return out;
+}
+
+std::shared_ptr<const ModelSamples> model_samples(const ObjectModel& m) {
+  ModelCache& cache = model_cache();
+  if (!cache.enabled) return compute_model_samples(m);
+  ModelKey key(m);
+  for (const auto& [k, v] : cache.entries)
+    if (k == key) return v;
+  auto v = compute_model_samples(m);
+  if (cache.entries.size() >= kModelCacheEntries) cache.entries.erase(cache.entries.begin());
+  cache.entries.emplace_back(std::move(key), v);
+  return v;
+}
+
 }  // namespace
+
+void set_model_cache_enabled(bool enabled) {
+  model_cache().enabled = enabled;
+  if (!enabled) model_cache().entries.clear();
+}
+
+std::size_t model_cache_entries() { return model_cache().entries.size(); }
 
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params) {
@@ -178,20 +260,15 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   std::vector<Hypothesis> detected, possible;
   const bool use_depth = depth != nullptr && params.verify;
   // Fine samples verify and rank; coarse ones (a few hundred per model) place, choose and gate.
-  std::vector<SurfaceSamples> samples(models.size()), coarse(models.size());
-  std::vector<std::vector<NearSymmetry>> flips(models.size());
+  std::vector<std::shared_ptr<const ModelSamples>> model_data(models.size());
   if (use_depth)
-    for (std::size_t mi = 0; mi < models.size(); ++mi) {
-      samples[mi] = sample_surface(models[mi], kSampleSpacing);
-      coarse[mi] = sample_surface(models[mi], kCoarseSpacing);
-      flips[mi] = near_symmetries(models[mi], samples[mi], sample_surface(models[mi], kReferenceSpacing),
-                                  kSymmetryTolerance, kMinNearSymmetry);
-    }
+    for (std::size_t mi = 0; mi < models.size(); ++mi) model_data[mi] = model_samples(models[mi]);
   auto support_of = [&](const Hypothesis& h, bool keep_pixels = false) {
-    return depth_support(samples[h.model], h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, keep_pixels);
+    return depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin,
+                         keep_pixels);
   };
   auto coarse_support = [&](const Hypothesis& h) {
-    return depth_support(coarse[h.model], h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
+    return depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
   };
   // Clearly contradicted hypotheses are dropped before refinement and fine verification.
   auto clearly_wrong = [&](const DepthSupport& s) {
@@ -230,6 +307,74 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
       }
     }
     return c.t_CO + best_s * c.free_direction_C;
+  };
+  // A face's rectangle fixes its turn about the normal and its place in the plane only as well as
+  // the noisy region's outline: measured on light-section heaps, the casting seen along its
+  // cylinder axis was off by 0.05-0.12 rad about that axis and the pose then failed verification.
+  // The image decides: coarse samples find the turn (a few degrees either way), fine ones settle
+  // it and then small shifts along the rectangle axes. Returns the fine score.
+  auto turn_face = [&](const Pose& X0, const ScenePlane& sp, double a) {
+    const Eigen::Matrix3d r = Eigen::AngleAxisd(a, sp.normal_C.normalized()).toRotationMatrix();
+    Pose X = X0;
+    X.linear() = r * X0.linear();
+    X.translation() = sp.rect_center_C + r * (X0.translation() - sp.rect_center_C);
+    return X;
+  };
+  auto find_face_turn = [&](Hypothesis& h, const ScenePlane& sp) -> double {  // coarse score
+    Hypothesis probe = h;
+    auto score = [&](double a) {
+      probe.X_CO = turn_face(h.X_CO, sp, a);
+      return twin_score(coarse_support(probe));
+    };
+    double best_a = 0.0, best = score(0.0);
+    for (double a = -kMaxFaceTurn; a <= kMaxFaceTurn + 1e-9; a += kFaceTurnStep) {
+      if (std::abs(a) < 1e-9) continue;
+      const double sc = score(a);
+      if (sc > best) {
+        best = sc;
+        best_a = a;
+      }
+    }
+    h.X_CO = turn_face(h.X_CO, sp, best_a);
+    return best;
+  };
+  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp) -> double {  // fine score
+    Hypothesis probe = h;
+    auto score = [&](const Pose& X) {
+      probe.X_CO = X;
+      return twin_score(coarse_support(probe));
+    };
+    const Pose X0 = h.X_CO;
+    double best_a = 0.0, best = score(X0);
+    for (double d = 0.5 * kFaceTurnStep; d >= 0.2 * kFaceTurnStep; d *= 0.5) {
+      const double centre = best_a;
+      for (const double a : {centre - d, centre + d}) {
+        const double sc = score(turn_face(X0, sp, a));
+        if (sc > best) {
+          best = sc;
+          best_a = a;
+        }
+      }
+    }
+    const Pose X1 = turn_face(X0, sp, best_a);
+    Eigen::Vector3d best_d = Eigen::Vector3d::Zero();
+    for (const double step : {kFaceShift, 0.5 * kFaceShift}) {
+      const Eigen::Vector3d centre = best_d;
+      for (const Eigen::Vector3d& dir : {sp.rect_axis_u_C, sp.rect_axis_v_C})
+        for (const double sign : {-1.0, 1.0}) {
+          const Eigen::Vector3d d = centre + sign * step * dir;
+          Pose X = X1;
+          X.translation() += d;
+          const double sc = score(X);
+          if (sc > best) {
+            best = sc;
+            best_d = d;
+          }
+        }
+    }
+    h.X_CO = X1;
+    h.X_CO.translation() += best_d;
+    return twin_score(support_of(h));
   };
   std::vector<std::vector<Vote>> all_votes(models.size());
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
@@ -329,9 +474,9 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
         for (std::size_t f = 0; f < model.planes.size(); ++f) {
           if (model.planes[f].ignore || model.planes[f].area < kMinFaceShare * largest) continue;
           // The face's turns compete: only one the image prefers clearly over all the others is
-          // tried (a face seen alone often cannot tell a half-turned twin apart).
-          Hypothesis best;
-          double best_score = -1e300, second = -1e300;
+          // tried (a face seen alone often cannot tell a half-turned twin apart). The two the
+          // coarse samples prefer are turned into place first, then compared on fine ones.
+          std::vector<std::pair<double, Hypothesis>> turns;
           for (const Pose& X : face_poses(model, static_cast<int>(f), features.planes[pi], kFaceMinFill, kFaceSlack)) {
             Hypothesis h;
             h.model = static_cast<int>(mi);
@@ -339,7 +484,16 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
             h.support = 1;
             h.low = true;
             h.features = {SceneRef{FeatureType::kPlane, static_cast<int>(pi)}};
-            const double score = twin_score(support_of(h));
+            const double coarse_score = twin_score(coarse_support(h));
+            turns.emplace_back(coarse_score, std::move(h));
+          }
+          std::stable_sort(turns.begin(), turns.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+          Hypothesis best;
+          double best_score = -1e300, second = -1e300;
+          for (std::size_t k = 0; k < std::min<std::size_t>(2, turns.size()); ++k) {
+            Hypothesis& h = turns[k].second;
+            find_face_turn(h, features.planes[pi]);
+            const double score = settle_face(h, features.planes[pi]);
             if (score > best_score) {
               second = best_score;
               best_score = score;
@@ -376,7 +530,7 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
   // and whole-surface scores barely differ; the parts the half turn moves decide between them.
   if (use_depth)
     for (auto& h : detected)
-      for (const auto& f : flips[h.model]) {
+      for (const auto& f : model_data[h.model]->flips) {
         const double own = distinct_score(f, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight);
         Hypothesis twin = h;
         twin.X_CO = h.X_CO * f.S_O;
@@ -404,7 +558,18 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
         Hypothesis twin = h;
         twin.X_CO = refine_pose(m, features, h.X_CO * S, params);
         const double sc = twin_score(coarse_support(twin));
-        if (sc > best + kTwinMargin) {
+        // A half turn that is also a near-symmetry barely changes the whole-surface score (noise
+        // decides, measured: as many right poses turned wrong as wrong ones right); the parts it
+        // moves must agree.
+        auto disputed = [&] {
+          for (const auto& f : model_data[h.model]->flips)
+            if ((f.S_O.linear() - S.linear()).cwiseAbs().maxCoeff() < 1e-6 &&
+                distinct_score(f, twin.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight) <=
+                    distinct_score(f, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight))
+              return true;
+          return false;
+        };
+        if (sc > best + kTwinMargin && !disputed()) {
           best = sc;
           twin.explained = explain(m, features, twin.X_CO, params, slack);
           best_h = std::move(twin);

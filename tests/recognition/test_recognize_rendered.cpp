@@ -54,6 +54,86 @@ TEST(RecognizeRendered, TiltedBoxesOnAFloorAreDetected) {
   }
 }
 
+void expect_same(const RecognitionResult& a, const RecognitionResult& b) {
+  ASSERT_EQ(a.detected.size(), b.detected.size());
+  for (std::size_t i = 0; i < a.detected.size(); ++i) {
+    EXPECT_EQ(a.detected[i].X_WO.matrix(), b.detected[i].X_WO.matrix());
+    EXPECT_EQ(a.detected[i].support, b.detected[i].support);
+    EXPECT_EQ(a.detected[i].score, b.detected[i].score);
+  }
+  EXPECT_EQ(a.possible.size(), b.possible.size());
+  EXPECT_EQ(a.stats.rejected_by_verify, b.stats.rejected_by_verify);
+  EXPECT_EQ(a.stats.suppressed, b.stats.suppressed);
+}
+
+// The per-thread model cache must not change any result, and a model changed in place (same
+// address, other mesh) must not be served the old model's samples.
+TEST(RecognizeRendered, ModelCacheGivesTheSameResults) {
+  const Eigen::Vector3d half(0.05, 0.03, 0.02);
+  std::vector<ObjectModel> models{testing::make_box_model(half, true)};
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  Rng rng(7);
+  for (int i = 0; i < 4; ++i) {
+    const Eigen::Matrix3d R = testing::rot(Eigen::Vector3d::UnitZ(), 2 * M_PI * uniform01(rng)) *
+                              testing::rot(Eigen::Vector3d(1.0, 0.6, 0.0), 0.5 + 0.3 * uniform01(rng));
+    scene.boxes.push_back({R, Eigen::Vector3d(-0.15 + 0.3 * (i % 2), -0.1 + 0.2 * (i / 2), 0.95), half});
+  }
+  Camera camera;
+  const DepthImage depth = test::render(scene, camera.intrinsics);
+  RecognitionParams params;
+  params.high_threshold = 3;
+  set_model_cache_enabled(false);
+  const RecognitionResult fresh = recognize(models, depth, camera, params);
+  EXPECT_EQ(model_cache_entries(), 0u);
+  set_model_cache_enabled(true);
+  const RecognitionResult first = recognize(models, depth, camera, params);
+  EXPECT_EQ(model_cache_entries(), 1u);
+  const RecognitionResult cached = recognize(models, depth, camera, params);
+  EXPECT_EQ(model_cache_entries(), 1u);
+  EXPECT_GE(fresh.detected.size(), 2u);
+  expect_same(fresh, first);
+  expect_same(fresh, cached);
+
+  // The same vector element, now a box twice as long: its verification samples must be its own.
+  models[0] = testing::make_box_model(Eigen::Vector3d(0.10, 0.03, 0.02), true);
+  const RecognitionResult changed = recognize(models, depth, camera, params);
+  EXPECT_EQ(model_cache_entries(), 2u);
+  set_model_cache_enabled(false);
+  const RecognitionResult changed_fresh = recognize(models, depth, camera, params);
+  set_model_cache_enabled(true);
+  expect_same(changed, changed_fresh);
+}
+
+// An object seen on one face only (the L-block's L face, nothing else visible): the noisy region's
+// rectangle is turned 0.08 rad about the normal (as measured on light-section heaps); the image
+// must turn the face's pose back into place.
+TEST(RecognizeRendered, SingleFacePoseIsTurnedIntoPlaceByTheImage) {
+  const ObjectModel block = testing::make_l_block_model();
+  const std::vector<ObjectModel> models{block};
+  const Pose X_CO = testing::make_pose(testing::rot(Eigen::Vector3d::UnitX(), M_PI / 2), Eigen::Vector3d(0.02, -0.01, 0.9));
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  scene.boxes.push_back({X_CO.linear(), X_CO * Eigen::Vector3d(-0.03, 0, 0.005), Eigen::Vector3d(0.02, 0.03, 0.025)});
+  scene.boxes.push_back({X_CO.linear(), X_CO * Eigen::Vector3d(0.02, 0, -0.01), Eigen::Vector3d(0.03, 0.03, 0.01)});
+  Camera camera;
+  const DepthImage depth = test::render(scene, camera.intrinsics);
+  const PlanarFeature& front = block.planes[6];
+  ASSERT_LT((X_CO.linear() * front.normal_O - Eigen::Vector3d(0, 0, -1)).norm(), 1e-9);
+  ScenePlane seen = testing::scene_plane_of(front, X_CO);
+  const Eigen::Matrix3d off = Eigen::AngleAxisd(0.08, seen.normal_C).toRotationMatrix();
+  seen.rect_axis_u_C = off * seen.rect_axis_u_C;
+  seen.rect_axis_v_C = off * seen.rect_axis_v_C;
+  SceneFeatures features;
+  features.planes.push_back(seen);
+  RecognitionParams params;
+  const RecognitionResult r = recognize_features(models, features, camera, params, &depth);
+  ASSERT_EQ(r.detected.size(), 1u);
+  const Pose X = r.detected[0].X_WO;
+  EXPECT_LT(symmetric_rotation_angle(X.linear(), X_CO.linear(), block.symmetries), 0.02);
+  EXPECT_LT((X.translation() - X_CO.translation()).norm(), 0.003);
+}
+
 TEST(SeeThroughFraction, TrueBoxIsConsistentAndAFloatingOneIsNot) {
   const Eigen::Vector3d half(0.05, 0.03, 0.02);
   const ObjectModel box = testing::make_box_model(half, true);

@@ -11,6 +11,7 @@
 #include "binpick/recognition/features.hpp"
 
 #include <array>
+#include <cstddef>
 #include <vector>
 
 namespace binpick::recognition {
@@ -74,6 +75,13 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
 /// by its half-turned twin (flips.hpp) when the image confirms the twin clearly more.
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params, const DepthImage* depth);
+
+/// Model-only verification data (surface samples, near-symmetries) is computed once per model
+/// content and kept per thread (a few models; keyed by the mesh and box, compared exactly). Off,
+/// every call recomputes it (the results are the same; for tests). Affects the calling thread only.
+void set_model_cache_enabled(bool enabled);
+/// Models held by the calling thread's cache.
+std::size_t model_cache_entries();
 
 /// Runs the whole pipeline. Models with fewer than two usable features are skipped (a warning
 /// via the logger); an all-NaN image gives an empty result. Throws InputError when the image
