@@ -112,6 +112,7 @@ def main():
         ("planning, with arm", gb(plan, "BM_PlanWithArm"), "BM_PlanWithArm", None),
         ("render, ideal", gb(rend, "BM_RenderIdeal"), "BM_RenderIdeal", None),
         ("render, light-section sensing", gb(rend, "BM_SenseLightSection"), "BM_SenseLightSection", None),
+        ("ground-truth visibility, 20 objects all moved", gb(rend, "BM_Visibility20AllMoved"), "BM_Visibility20AllMoved", None),
         ("drop & settle, 20-object heap (test-fixture casting)", gb(sim, "BM_HeapDropAndSettle/20/iterations:4"),
          "BM_HeapDropAndSettle/20", None),
         ("drop & settle, 20 castings (models/casting)", gb(sim, "BM_HeapDropAndSettleModelsCasting/20/iterations:4"),
@@ -129,6 +130,30 @@ def main():
     for name, v, bname, sc in rows:
         lines.append(f"| {name} | {fmt(v, 2)} | `{bname}` | {fmt(sc, 2)} |")
     lines.append("")
+
+    # ---- the closed loop (one run each, not repeated: a trial is seconds long) ----
+    app = {}
+    for b in (load(os.path.join(out, "gb-app.json"), {}) or {}).get("benchmarks", []):
+        app[b["run_name"].replace("/process_time", "").replace("/real_time", "").split("/iterations")[0]] = b
+    trial = app.get("BM_BinClearingTrial")
+    if trial:
+        lines.append("### Closed loop: bin-clearing trials of the default scene")
+        lines.append("")
+        lines.append("`BM_BinClearingTrial`, pinned to one core (`taskset -c 0`): trials 0–6 of `scenes/default.yaml`, each")
+        lines.append("timed in process CPU time (drop, every frame's render + sensing + recognition + planning + execution")
+        lines.append("or shake, and the per-frame ground-truth evaluation). Target (issue 8): median ≤ 2 s.")
+        lines.append("")
+        lines.append("| median trial (s) | mean trial (s) | frames per trial | ms per frame | pick attempts | successes | shakes | bins cleared |")
+        lines.append("|---:|---:|---:|---:|---:|---:|---:|---:|")
+        lines.append(f"| {fmt(trial.get('median_trial_s'), 2)} | {fmt(trial.get('mean_trial_s'), 2)} | {fmt(trial.get('frames_per_trial'), 1)} "
+                     f"| {fmt(trial.get('ms_per_frame'), 1)} | {fmt(trial.get('attempts_per_trial'), 1)} | {fmt(trial.get('successes_per_trial'), 1)} "
+                     f"| {fmt(trial.get('shakes_per_trial'), 1)} | {fmt(100 * trial.get('cleared_fraction', 0), 0)} % |")
+        lines.append("")
+    tput = [(k.split("/")[1], b.get("trials_per_hour")) for k, b in app.items() if k.startswith("BM_BatchThroughput/")]
+    if tput:
+        lines.append("Throughput (`BM_BatchThroughput`, 4 trials, wall clock, not pinned): " +
+                     ", ".join(f"{fmt(v, 0)} trials/hour at --jobs {j}" for j, v in sorted(tput)) + ".")
+        lines.append("")
 
     lines.append("### Recognition per scene: ours vs OpenCV PPF (same depth image, same metric, same run)")
     lines.append("")
