@@ -209,8 +209,8 @@ Written by `scripts/bench` (issue 9). Do not edit the tables by hand: rerun the 
 ## Machine and build
 
 - CPU: {cpu}; `nproc` {n}; load average at the end of the run {ld[0]:.2f} / {ld[1]:.2f} / {ld[2]:.2f} (1/5/15 min) — the
-  machine is shared, every benchmark ran under `nice`, so absolute times are pessimistic and noisy; the
-  peer/ours ratios are measured in the same run on the same inputs.
+  machine is shared, every benchmark ran under `nice` and the Google Benchmark programs pinned to one
+  core (`taskset -c 0`), so absolute times are pessimistic and noisy; the peer/ours ratios are measured in the same run on the same inputs.
 - Build: CMake `{a.build_type}` (`-O3 -DNDEBUG`), tests off; commit {rev}.
 - Google Benchmark: `--benchmark_repetitions=3 --benchmark_min_time=0.1`, medians of the repetitions
   (benchmarks with a fixed iteration count ignore the minimum time).

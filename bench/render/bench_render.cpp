@@ -105,6 +105,11 @@ struct BinScene {
       const Eigen::Vector3d rpy(M_PI * uniform01(rng), M_PI * uniform01(rng), 2 * M_PI * uniform01(rng));
       instances.push_back({id, k + 1, pose_from_xyz_rpy(xyz, rpy)});
     }
+    // llvmpipe compiles its shaders on the first draw (~100 ms): not part of a frame's cost, and
+    // with --benchmark_min_time=0.1 it would be the only iteration measured.
+    Frame f = rf.render(instances, X_WC);
+    Rng warm_rng(0);
+    (void)rf.sense(f, instances, X_WC, SensorParams{}, warm_rng);
   }
 };
 
@@ -167,8 +172,10 @@ void BM_Visibility20AllMoved(benchmark::State& state) {
   BinScene& s = scene();
   const Frame f = s.rf.render(s.instances, s.X_WC);
   std::vector<RenderInstance> moved = s.instances;
+  static double shift = 0.0;  // kept across repetitions: a repeated pose would be remembered
   for (auto _ : state) {
-    for (auto& r : moved) r.X_WO.translation().x() += 1e-9;  // a new pose, the same picture
+    shift += 1e-9;  // a new pose, the same picture
+    for (std::size_t i = 0; i < moved.size(); ++i) moved[i].X_WO.translation().x() = s.instances[i].X_WO.translation().x() + shift;
     auto v = s.rf.visibility(f, moved, s.X_WC);
     benchmark::DoNotOptimize(v.data());
   }
