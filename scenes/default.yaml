@@ -35,7 +35,7 @@ loop:
   # A frame with no safe straight-line pick (parts tilted against a wall, standing on end) shakes
   # the bin and looks again. 16 trials at seed 1 (when shaking was added): without shaking 38 of
   # 320 castings were picked (every trial ended at such a frame), 20 shakes at 0.3 m/s 236 (1 bin
-  # cleared), at 1 m/s 309 (10 bins cleared); with the later recognition, 1 m/s picks 299 in 317
+  # cleared), at 1 m/s 309 (10 bins cleared); with the later recognition, 1 m/s picks 299 in 318
   # attempts and clears 12 bins.
   max_shakes: 20
   shake_speed: 1.0

@@ -10,6 +10,7 @@
 #include "binpick/core/source_paths.hpp"
 #include "binpick/recognition/features.hpp"
 #include "binpick/recognition/recognize.hpp"
+#include "heap_frames.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -21,30 +22,8 @@
 
 namespace {
 
-struct Frame {
-  binpick::DepthImage depth;
-  binpick::CameraIntrinsics intrinsics;
-  binpick::Camera camera;
-};
-
-const std::vector<Frame>& frames() {
-  static const std::vector<Frame> all = [] {
-    std::vector<Frame> out;
-    const char* dir = std::getenv("BINPICK_BENCH_FRAMES");
-    if (dir == nullptr || !std::filesystem::is_directory(dir)) return out;
-    std::vector<std::filesystem::path> folders;
-    for (const auto& e : std::filesystem::directory_iterator(dir))
-      if (std::filesystem::exists(e.path() / "depth.png") && std::filesystem::exists(e.path() / "camera.json"))
-        folders.push_back(e.path());
-    std::sort(folders.begin(), folders.end());
-    for (const auto& f : folders) {
-      const binpick::CameraFile cam = binpick::read_camera_json(f / "camera.json");
-      out.push_back({binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics, cam.camera});
-    }
-    return out;
-  }();
-  return all;
-}
+using Frame = binpick::bench::HeapFrame;
+const std::vector<Frame>& frames() { return binpick::bench::heap_frames(); }
 
 void BM_ExtractFeaturesHeapFrames(benchmark::State& state) {
   const std::vector<Frame>& all = frames();

@@ -8,6 +8,7 @@
 #include "binpick/core/source_paths.hpp"
 #include "binpick/recognition/recognize.hpp"
 #include "binpick/recognition/verify.hpp"
+#include "heap_frames.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -30,22 +31,15 @@ struct Case {
 void BM_DepthSupportHeapFrames(benchmark::State& state) {
   static const std::vector<Case> cases = [] {
     std::vector<Case> out;
-    const char* dir = std::getenv("BINPICK_BENCH_FRAMES");
-    if (dir == nullptr || !std::filesystem::is_directory(dir)) return out;
+    if (binpick::bench::heap_frames().empty()) return out;
     const std::filesystem::path root = BINPICK_SOURCE_DIR;
     const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
     const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
-    std::vector<std::filesystem::path> folders;
-    for (const auto& e : std::filesystem::directory_iterator(dir))
-      if (std::filesystem::exists(e.path() / "depth.png") && std::filesystem::exists(e.path() / "camera.json"))
-        folders.push_back(e.path());
-    std::sort(folders.begin(), folders.end());
-    for (const auto& f : folders) {
-      const binpick::CameraFile cam = binpick::read_camera_json(f / "camera.json");
-      Case c{binpick::read_depth_with_camera(f / "depth.png", cam), cam.camera.intrinsics, {}};
-      const auto r = binpick::recognition::recognize(models, c.depth, cam.camera, params);
+    for (const auto& f : binpick::bench::heap_frames()) {
+      Case c{f.depth, f.intrinsics, {}};
+      const auto r = binpick::recognition::recognize(models, c.depth, f.camera, params);
       for (const auto& d : r.detected) {
-        const binpick::Pose X_CO = cam.camera.X_WC.inverse() * d.X_WO;
+        const binpick::Pose X_CO = f.camera.X_WC.inverse() * d.X_WO;
         for (int k = 0; k < 8; ++k) {  // the pose, then shifted up to 12 mm and turned up to 0.35 rad
           binpick::Pose X = X_CO;
           X.translation() += 0.003 * k * Eigen::Vector3d(k % 2 ? 1.0 : -1.0, k % 3 ? 0.5 : -0.5, k % 4 ? 0.3 : -0.3);
