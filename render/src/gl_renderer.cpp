@@ -160,6 +160,10 @@ struct GlRenderer::State {
       throw std::runtime_error("render: OSMesaMakeCurrent failed");
   }
 
+  void begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool colour);
+  template <typename SetUniforms>
+  void draw_items(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, SetUniforms&& set_uniforms);
+
   void ensure_fbo(int width, int height) {
     if (width <= fbo_width && height <= fbo_height) return;
     const int w = std::max(width, fbo_width), h = std::max(height, fbo_height);
@@ -283,97 +287,87 @@ int GlRenderer::upload(const TriangleMesh& mesh) {
   return static_cast<int>(s_->meshes.size()) - 1;
 }
 
-void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
-                      bool read_normal_z, bool read_label, RawPass& out) {
-  draw(K, X_WC, items, read_normal_z, read_label, PixelRect{0, 0, K.width, K.height}, out);
-}
-
-void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
-                      bool read_normal_z, bool read_label, const PixelRect& r, RawPass& out) {
-  s_->make_current();
-  s_->ensure_fbo(K.width, K.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
+// Binds the framebuffer for K, keeps clears and fragments inside `r`, clears depth and selects the
+// attachments written; the caller draws with its program and reads back what it needs.
+void GlRenderer::State::begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool colour) {
+  make_current();
+  ensure_fbo(K.width, K.height);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
   glViewport(0, 0, K.width, K.height);
-  glEnable(GL_SCISSOR_TEST);  // clears and fragments stay inside the region
+  glEnable(GL_SCISSOR_TEST);
   glScissor(r.x, r.y, r.width, r.height);
-  // Depth-only passes (emitter, visibility) skip writing the label attachment.
-  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, static_cast<GLenum>(read_label ? GL_COLOR_ATTACHMENT1 : GL_NONE)};
+  const GLenum buffers[2] = {static_cast<GLenum>(colour ? GL_COLOR_ATTACHMENT0 : GL_NONE),
+                             static_cast<GLenum>(colour ? GL_COLOR_ATTACHMENT1 : GL_NONE)};
   glDrawBuffers(2, buffers);
-  const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-  glClearBufferfv(GL_COLOR, 0, zero);
-  glClearBufferfv(GL_COLOR, 1, zero);
+  if (colour) {
+    const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    glClearBufferfv(GL_COLOR, 0, zero);
+    glClearBufferfv(GL_COLOR, 1, zero);
+  }
   glClearDepth(1.0);
   glClear(GL_DEPTH_BUFFER_BIT);
-  glUseProgram(s_->program);
+}
 
-  const Eigen::Matrix4d P = projection(K);
+// Draws every item with back faces culled where may_cull allows; `set_uniforms(g, X_CO)` sets the
+// bound program's per-item uniforms.
+template <typename SetUniforms>
+void GlRenderer::State::draw_items(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
+                                   SetUniforms&& set_uniforms) {
   const Pose X_CW = X_WC.inverse();
   for (const DrawItem& item : items) {
-    const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
-    // Compose in double, convert once: float only sees object-sized coordinates.
-    const Pose X_CO_pose = X_CW * item.X_WO;
-    const Eigen::Matrix4d X_CO = X_CO_pose.matrix();
-    const Eigen::Matrix4f clip = (P * X_CO).cast<float>();
-    const Eigen::Matrix4f camera = X_CO.cast<float>();
-    set_culling(may_cull(g, K, X_CO_pose));
-    glUniformMatrix4fv(s_->u_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
-    glUniformMatrix4fv(s_->u_camera, 1, GL_FALSE, camera.data());
-    glUniform1f(s_->u_label, item.label);
+    const GpuMesh& g = meshes.at(static_cast<std::size_t>(item.mesh));
+    const Pose X_CO = X_CW * item.X_WO;  // composed in double, converted once by set_uniforms
+    set_culling(may_cull(g, K, X_CO));
+    set_uniforms(item, X_CO);
     glBindVertexArray(g.vao);
     glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
   }
   glBindVertexArray(0);
   glDisable(GL_CULL_FACE);
+}
 
+namespace {
+void end_pass(const char* what) {
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while " + what);
+}
+}  // namespace
+
+void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, RawPass& out) {
+  const PixelRect r{0, 0, K.width, K.height};
+  s_->begin_pass(K, r, true);
+  glUseProgram(s_->program);
+  const Eigen::Matrix4d P = projection(K);
+  s_->draw_items(K, X_WC, items, [&](const DrawItem& item, const Pose& X_CO) {
+    const Eigen::Matrix4f clip = (P * X_CO.matrix()).cast<float>();
+    const Eigen::Matrix4f camera = X_CO.matrix().cast<float>();
+    glUniformMatrix4fv(s_->u_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
+    glUniformMatrix4fv(s_->u_camera, 1, GL_FALSE, camera.data());
+    glUniform1f(s_->u_label, item.label);
+  });
   out.width = r.width;
   out.height = r.height;
   const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  if (read_normal_z) {
-    out.normal_z.resize(4 * n);
-    glReadBuffer(GL_COLOR_ATTACHMENT0);
-    glReadPixels(r.x, r.y, r.width, r.height, GL_RGBA, GL_FLOAT, out.normal_z.data());
-  } else {
-    out.normal_z.clear();
-  }
-  if (read_label) {
-    out.label.resize(n);
-    glReadBuffer(GL_COLOR_ATTACHMENT1);
-    glReadPixels(r.x, r.y, r.width, r.height, GL_RED, GL_FLOAT, out.label.data());
-  } else {
-    out.label.clear();
-  }
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
-    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while rendering");
+  out.normal_z.resize(4 * n);
+  glReadBuffer(GL_COLOR_ATTACHMENT0);
+  glReadPixels(r.x, r.y, r.width, r.height, GL_RGBA, GL_FLOAT, out.normal_z.data());
+  out.label.resize(n);
+  glReadBuffer(GL_COLOR_ATTACHMENT1);
+  glReadPixels(r.x, r.y, r.width, r.height, GL_RED, GL_FLOAT, out.label.data());
+  end_pass("rendering");
 }
 
 void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
                             const PixelRect& r, std::vector<float>& z) {
-  s_->make_current();
-  s_->ensure_fbo(K.width, K.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, s_->fbo);
-  glViewport(0, 0, K.width, K.height);
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(r.x, r.y, r.width, r.height);
-  const GLenum none[2] = {GL_NONE, GL_NONE};
-  glDrawBuffers(2, none);
-  glClearDepth(1.0);
-  glClear(GL_DEPTH_BUFFER_BIT);
+  s_->begin_pass(K, r, false);
   glUseProgram(s_->depth_program);
   const Eigen::Matrix4d P = projection(K);
-  const Pose X_CW = X_WC.inverse();
-  for (const DrawItem& item : items) {
-    const GpuMesh& g = s_->meshes.at(static_cast<std::size_t>(item.mesh));
-    const Pose X_CO = X_CW * item.X_WO;
+  s_->draw_items(K, X_WC, items, [&](const DrawItem&, const Pose& X_CO) {
     const Eigen::Matrix4f clip = (P * X_CO.matrix()).cast<float>();
     glUniformMatrix4fv(s_->u_depth_clip, 1, GL_FALSE, clip.data());
-    set_culling(may_cull(g, K, X_CO));
-    glBindVertexArray(g.vao);
-    glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
-  }
-  glBindVertexArray(0);
-  glDisable(GL_CULL_FACE);
+  });
   const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
   z.resize(n);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
@@ -385,11 +379,7 @@ void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const s
     const double z_ndc = 2.0 * d - 1.0;
     d = d < 1.0f ? static_cast<float>(2.0 * f * nr / ((f + nr) - z_ndc * (f - nr))) : 0.0f;
   }
-  const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-  glDrawBuffers(2, buffers);
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
-    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while rendering depth");
+  end_pass("rendering depth");
 }
 
 }  // namespace binpick::render_detail

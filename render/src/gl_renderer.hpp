@@ -23,7 +23,7 @@ struct RawPass {
   int height = 0;
   /// 4 floats per pixel: n_C.xyz and z. z = 0: nothing drawn; z < 0: a back face is nearest.
   std::vector<float> normal_z;
-  std::vector<float> label;  ///< 1 float per pixel (empty for depth-only passes)
+  std::vector<float> label;  ///< 1 float per pixel
 };
 
 /// Pixels [x, x + width) x [y, y + height) of the image.
@@ -43,12 +43,8 @@ class GlRenderer {
   int upload(const TriangleMesh& mesh);
   [[nodiscard]] int mesh_count() const;
 
-  /// Renders `items` seen from X_WC through K and reads back the attachments asked for.
-  void draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, bool read_normal_z,
-            bool read_label, RawPass& out);
-  /// The same, cleared, drawn and read only inside the pixel rectangle `region` (out is region-sized).
-  void draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, bool read_normal_z,
-            bool read_label, const PixelRect& region, RawPass& out);
+  /// Renders `items` seen from X_WC through K over the whole image and reads back normal + z and label.
+  void draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, RawPass& out);
 
   /// Depth only: camera-frame z per pixel of `region` (0 = nothing drawn), from the z-buffer; no
   /// colour is shaded or read, so front and back faces are not told apart.

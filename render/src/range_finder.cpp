@@ -168,7 +168,7 @@ void RangeFinder::render(const std::vector<RenderInstance>& instances, const Pos
   check_camera_pose(X_WC);
   const auto items = impl_->items(instances, impl_->draw_bin);
   RawPass& pass = impl_->pass;
-  impl_->gl->draw(impl_->K, X_WC, items, true, true, pass);
+  impl_->gl->draw(impl_->K, X_WC, items, pass);
   const int W = impl_->K.width, H = impl_->K.height;
   const std::size_t n = static_cast<std::size_t>(W) * H;
   f.depth.width = f.label.width = W;
