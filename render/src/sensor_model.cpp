@@ -155,6 +155,16 @@ inline long floor_to_long(double x) {
 }
 inline long round_to_long(double x) { return floor_to_long(x + 0.5); }
 
+/// Per-row values handed from one pass of the sensor loop to the next.
+struct RowBuffers {
+  std::vector<double> su, sv, z, keep, cos_c;
+  void resize(int w) {
+    for (auto* b : {&su, &sv, &z, &keep, &cos_c}) b->resize(static_cast<std::size_t>(w));
+  }
+};
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
 /// Pixels with a 4-neighbour more than `jump` away in depth (both sides of every jump), as 0/1.
 void mark_edges(const DepthImage& d, double jump, std::vector<std::uint8_t>& edge) {
   const int W = d.width, H = d.height;
@@ -198,13 +208,18 @@ std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, 
   constexpr double kMaxTan = 4.0;
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
   const DepthImage& d = ideal.depth;
+  const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
   for (int v = 0; v < d.height; ++v) {
+    const double ry = (v - K.cy) * inv_fy;
+    const float* z_row = d.depth.data() + static_cast<std::size_t>(v) * d.width;
     for (int u = 0; u < d.width; ++u) {
-      const float z = d.at(u, v);
+      const double z = z_row[u];
       if (!std::isfinite(z)) continue;
-      const Eigen::Vector3d p_E = K.back_project(u, v, z) - e_C;
-      if (p_E.z() <= kNear) continue;
-      const double x = p_E.x() / p_E.z(), y = p_E.y() / p_E.z();
+      // The point in the emitter frame: the camera ray (rx, ry, 1) times z, minus the offset.
+      const double qz = z - e_C.z();
+      if (qz <= kNear) continue;
+      const double inv_qz = 1.0 / qz;
+      const double x = ((u - K.cx) * inv_fx * z - e_C.x()) * inv_qz, y = (ry * z - e_C.y()) * inv_qz;
       if (std::abs(x) > kMaxTan || std::abs(y) > kMaxTan) continue;  // outside the emitter's field
       xmin = std::min(xmin, x);
       xmax = std::max(xmax, x);
@@ -271,22 +286,41 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
   }
   if (params.edge_holes) mark_edges(d, params.edge_jump, edge);
 
+  // A row is done in three passes. Each pass is a short loop whose pixels do not wait on each
+  // other, so the divisions and square roots of neighbouring pixels overlap; one long pass per
+  // pixel spent most of its time waiting on them. The jitter has its own stream, so the geometry
+  // pass needs no random draws; the last pass draws, in pixel order, what is left.
+  thread_local RowBuffers row;
+  row.resize(W);
   for (int v = 0; v < H; ++v) {
-    RowRng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
-    Normals normals(row_rng);
-    std::size_t skip = outliers ? outlier_skip(row_rng, params.outlier_rate) : 0;
-    float* out_row = out.depth.data() + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < W; ++u) {
-      double su = u, sv = v;
-      if (jitter) {
-        su += params.sigma_lateral_px * normals.next();
-        sv += params.sigma_lateral_px * normals.next();
+    // --- pass 1: where each pixel's ray lands, jittered
+    if (jitter) {
+      RowRng jitter_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-jitter"));
+      Normals jitter_normals(jitter_rng);
+      for (int u = 0; u < W; ++u) {
+        row.su[u] = u + params.sigma_lateral_px * jitter_normals.next();
+        row.sv[u] = v + params.sigma_lateral_px * jitter_normals.next();
       }
+    } else {
+      for (int u = 0; u < W; ++u) {
+        row.su[u] = u;
+        row.sv[u] = v;
+      }
+    }
+
+    // --- pass 2: depth, angles, shadow and specular: everything that needs no draw. A pixel
+    // dropped here gets NaN; `keep` is its survival probability under grazing dropout.
+    for (int u = 0; u < W; ++u) {
+      row.z[u] = kNaN;
+      const double su = row.su[u], sv = row.sv[u];
       const int iu = static_cast<int>(round_to_long(su)), iv = static_cast<int>(round_to_long(sv));
       if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
       const std::size_t i_near = static_cast<std::size_t>(iv) * W + iu;
       const float z_nearest = d.depth[i_near];
       if (!std::isfinite(z_nearest)) continue;
+      if (params.edge_holes && edge[i_near]) continue;
+      const double rx = (su - K.cx) * inv_fx, ry = (sv - K.cy) * inv_fy;  // the ray, z = 1
+      const double r2 = rx * rx + ry * ry + 1.0;
       double z = z_nearest;
       if (jitter) {
         // 1/z is affine in (u, v) on a plane, so interpolating it is exact on flat faces.
@@ -304,27 +338,25 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
           }
         }
       }
-      if (params.edge_holes && edge[i_near]) continue;
 
       const Eigen::Vector3f& nf = ideal.normals_C[i_near];
       const double nx = nf.x(), ny = nf.y(), nz = nf.z();
-      const double px = (su - K.cx) * inv_fx * z, py = (sv - K.cy) * inv_fy * z, pz = z;
-      const double inv_p = 1.0 / std::sqrt(px * px + py * py + pz * pz);
-      const double cos_c = -(nx * px + ny * py + nz * pz) * inv_p;  // n . (unit vector to the camera)
-      double ex = 0.0, ey = 0.0, ez_ = 0.0, cos_e = 1.0;  // unit vector to the emitter
+      const double px = rx * z, py = ry * z, pz = z;
+      // The angles to the camera and to the emitter stay unnormalized: cos_c = n_c / |r| and
+      // cos_e = n_w / |w|. Every test below compares squares instead, with no square root or
+      // division; only the grazing ramp normalizes, for its acos.
+      const double n_c = -(nx * rx + ny * ry + nz);
+      double wx = 0.0, wy = 0.0, wz = 0.0, n_w = 1.0, w2 = 1.0;  // w: from the point to the emitter
       if (need_emitter_angle) {
-        ex = e_C.x() - px;
-        ey = e_C.y() - py;
-        ez_ = e_C.z() - pz;
-        const double inv_e = 1.0 / std::sqrt(ex * ex + ey * ey + ez_ * ez_);
-        ex *= inv_e;
-        ey *= inv_e;
-        ez_ *= inv_e;
-        cos_e = nx * ex + ny * ey + nz * ez_;
+        wx = e_C.x() - px;
+        wy = e_C.y() - py;
+        wz = e_C.z() - pz;
+        w2 = wx * wx + wy * wy + wz * wz;
+        n_w = nx * wx + ny * wy + nz * wz;
       }
 
       if (params.shadow) {
-        if (cos_e <= 0.0 || emitter == nullptr) continue;  // faces away from the emitter
+        if (n_w <= 0.0 || emitter == nullptr) continue;  // faces away from the emitter
         const double qx = px - e_C.x(), qy = py - e_C.y(), qz = pz - e_C.z();  // p in the emitter frame
         if (qz <= kNear) continue;
         const CameraIntrinsics& E = emitter->K;
@@ -337,39 +369,56 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
         if (!(ez > 0.0f)) continue;
         // Compare against this surface's plane through the emitter pixel centre: a slanted face
         // changes depth within one emitter pixel by more than the tolerance.
-        double z_plane = qz;
-        const double rx = (qu - E.cx) * inv_efx, ry = (qv - E.cy) * inv_efy;
-        const double denom = nx * rx + ny * ry + nz;
-        if (std::abs(denom) > 1e-9) {
-          const double t = (nx * qx + ny * qy + nz * qz) / denom;
-          if (t > 0.0 && std::abs(t - qz) < 0.05 * qz) z_plane = t;
-        }
-        if (z_plane > ez + params.shadow_tolerance) continue;
+        // That depth is t = num / den; the tests on it are multiplied through by |den|.
+        const double erx = (qu - E.cx) * inv_efx, ery = (qv - E.cy) * inv_efy;
+        const double den = nx * erx + ny * ery + nz;
+        const double limit = ez + params.shadow_tolerance;
+        const double t_num = den < 0.0 ? -(nx * qx + ny * qy + nz * qz) : nx * qx + ny * qy + nz * qz, t_den = std::abs(den);
+        const bool on_plane = t_den > 1e-9 && t_num > 0.0 && std::abs(t_num - qz * t_den) < 0.05 * qz * t_den;
+        if (on_plane ? t_num > limit * t_den : qz > limit) continue;
       }
 
-      if (params.grazing_dropout && (cos_c < cos_start || cos_e < cos_start)) {
+      double keep = 1.0;
+      // cos = dot / sqrt(len2) below c (>= 0 here: grazing_start <= pi/2).
+      const auto below = [](double dot, double len2, double c) { return dot < 0.0 || dot * dot < c * c * len2; };
+      const bool grazing_c = params.grazing_dropout && below(n_c, r2, cos_start);
+      const bool grazing_e = params.grazing_dropout && below(n_w, w2, cos_start);
+      if (grazing_c || grazing_e) {
         // acos only where the ramp can be non-zero (cos below cos(grazing_start)).
-        const double pc = cos_c < cos_start ? grazing_drop_probability(std::acos(std::clamp(cos_c, -1.0, 1.0)),
-                                                                       params.grazing_start, params.grazing_end)
-                                            : 0.0;
-        const double pe = cos_e < cos_start ? grazing_drop_probability(std::acos(std::clamp(cos_e, -1.0, 1.0)),
-                                                                       params.grazing_start, params.grazing_end)
-                                            : 0.0;
-        const double keep = (1.0 - pc) * (1.0 - pe);
+        const double pc = grazing_c ? grazing_drop_probability(std::acos(std::clamp(n_c / std::sqrt(r2), -1.0, 1.0)),
+                                                               params.grazing_start, params.grazing_end)
+                                    : 0.0;
+        const double pe = grazing_e ? grazing_drop_probability(std::acos(std::clamp(n_w / std::sqrt(w2), -1.0, 1.0)),
+                                                               params.grazing_start, params.grazing_end)
+                                    : 0.0;
+        keep = (1.0 - pc) * (1.0 - pe);
         if (keep <= 0.0) continue;
-        if (keep < 1.0 && uniform01(row_rng) >= keep) continue;
       }
 
       if (params.specular) {
-        // Mirror of the emitter ray about the normal, m = -e + 2 (e.n) n, against the direction to
-        // the camera c = -p/|p|: m.c = -e.c + 2 cos_e cos_c. Near the camera direction the spot saturates.
-        const double e_dot_c = -(ex * px + ey * py + ez_ * pz) * inv_p;
-        if (-e_dot_c + 2.0 * cos_e * cos_c > cos_cone) continue;
+        // Mirror of the emitter ray e = w/|w| about the normal, m = -e + 2 (e.n) n, against the direction
+        // to the camera c = -r/|r|: m.c = -e.c + 2 cos_e cos_c, here times |w| |r| (both positive),
+        // against cos_cone >= 0. Near the camera direction the spot saturates.
+        const double m_c = wx * rx + wy * ry + wz + 2.0 * n_w * n_c;
+        if (m_c > 0.0 && m_c * m_c > cos_cone * cos_cone * w2 * r2) continue;
       }
+      row.z[u] = z;
+      row.keep[u] = keep;
+      if (params.nguyen_model) row.cos_c[u] = n_c / std::sqrt(r2);
+    }
 
+    // --- pass 3: the draws, in pixel order: grazing dropout, axial noise, outliers
+    RowRng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
+    Normals normals(row_rng);
+    std::size_t skip = outliers ? outlier_skip(row_rng, params.outlier_rate) : 0;
+    float* out_row = out.depth.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W; ++u) {
+      double z = row.z[u];
+      if (std::isnan(z)) continue;
+      if (row.keep[u] < 1.0 && uniform01(row_rng) >= row.keep[u]) continue;
       if (params.axial_noise) {
         const double sigma = params.nguyen_model
-                                 ? axial_sigma(params, z, std::acos(std::clamp(cos_c, 0.0, 1.0)), K.fx)
+                                 ? axial_sigma(params, z, std::acos(std::clamp(row.cos_c[u], 0.0, 1.0)), K.fx)
                                  : axial_k * z * z;
         z += sigma * normals.next();
       }
