@@ -1,5 +1,7 @@
 #include "binpick/core/rng.hpp"
 
+#include "binpick/core/hash.hpp"
+
 #include <cmath>
 
 namespace binpick {
@@ -15,11 +17,7 @@ std::uint64_t splitmix64(std::uint64_t x) {
 }  // namespace
 
 std::uint64_t derive_seed(std::uint64_t master, std::uint64_t trial, std::string_view stream) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a of the stream name
-  for (const char c : stream) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 0x100000001b3ULL;
-  }
+  const std::uint64_t h = fnv1a(stream.data(), stream.size());
   return splitmix64(splitmix64(splitmix64(master) ^ trial) ^ h);
 }
 

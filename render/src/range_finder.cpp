@@ -2,6 +2,7 @@
 #include "binpick/render/range_finder.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/hash.hpp"
 #include "gl_renderer.hpp"
 #include "sensor_model.hpp"
 
@@ -61,10 +62,7 @@ struct RangeFinder::Impl {
   };
   struct AloneKeyHash {
     std::size_t operator()(const AloneKey& k) const {
-      std::uint64_t h = 1469598103934665603ull ^ static_cast<std::uint64_t>(k.mesh);
-      const auto* bytes = reinterpret_cast<const unsigned char*>(k.X_CO);
-      for (std::size_t i = 0; i < sizeof(k.X_CO); ++i) h = (h ^ bytes[i]) * 1099511628211ull;
-      return static_cast<std::size_t>(h);
+      return static_cast<std::size_t>(fnv1a(k.X_CO, sizeof(k.X_CO), fnv1a(&k.mesh, sizeof(k.mesh))));
     }
   };
   mutable std::unordered_map<AloneKey, std::size_t, AloneKeyHash> alone_pixels;

@@ -1,5 +1,6 @@
 #include "binpick/core/geometry.hpp"
 #include "binpick/core/gripper.hpp"
+#include "binpick/core/hash.hpp"
 #include "binpick/core/rng.hpp"
 
 #include <gtest/gtest.h>
@@ -58,6 +59,18 @@ TEST(RngTest, StreamsAreStableAndIndependent) {
   EXPECT_EQ(seeds.size(), 4u);
   Rng a = make_rng(5, 3, "x"), b = make_rng(5, 3, "x");
   for (int i = 0; i < 100; ++i) EXPECT_EQ(a(), b());
+}
+
+TEST(HashTest, Fnv1aMatchesThePublishedVectorsAndChains) {
+  EXPECT_EQ(fnv1a("", 0), 0xcbf29ce484222325ULL);
+  EXPECT_EQ(fnv1a("a", 1), 0xaf63dc4c8601ec8cULL);
+  EXPECT_EQ(fnv1a("foobar", 6), 0x85944171f73967e8ULL);
+  EXPECT_EQ(fnv1a("bar", 3, fnv1a("foo", 3)), fnv1a("foobar", 6));
+}
+
+// Seeds are part of every log: a change here changes every result of every run.
+TEST(RngTest, DerivedSeedsAreTheDocumentedSplitMixOfTheFnv1aStreamName) {
+  EXPECT_EQ(derive_seed(1, 0, "drop"), 0xfa2afaac3b636f0cULL);
 }
 
 TEST(RngTest, UniformAndNormalMoments) {
