@@ -10,6 +10,7 @@
 #include "binpick/recognition/positions.hpp"
 #include "binpick/recognition/possible.hpp"
 #include "binpick/recognition/refine.hpp"
+#include "binpick/recognition/search_samples.hpp"
 #include "binpick/recognition/verify.hpp"
 
 #include <spdlog/spdlog.h>
@@ -275,16 +276,25 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
     return (s.measured >= kMinVerifySamples / 2 && s.through_fraction() > 2.0 * kMaxSeeThrough) ||
            s.inliers < 0.5 * kMinInlierFraction * s.facing;
   };
+  // The searches below (along a free line, a face's turns and shifts) move a pose only a little:
+  // each reads only the coarse samples that can face the camera somewhere on its way (about half),
+  // and its scores are those of all samples, bit for bit (samples_for_search).
+  auto search_support = [&](const SurfaceSamples& samples, const Hypothesis& h) {
+    return depth_support(samples, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
+  };
   // Coarse to fine along the free line: kLineStep apart, then halving the step around the best.
   auto place_on_line = [&](const Hypothesis& h, const PositionCluster& c) -> Eigen::Vector3d {
-    Hypothesis probe = h;
-    auto inliers_at = [&](double s_i) {
-      probe.X_CO.translation() = c.t_CO + s_i * c.free_direction_C;
-      return depth_score(coarse_support(probe));
-    };
     const double lo = std::min(c.s_min, c.s_max), hi = std::max(c.s_min, c.s_max);
     double best_s = 0.5 * (lo + hi);
     if (hi - lo < kLineStep) return c.t_CO + best_s * c.free_direction_C;
+    Hypothesis probe = h;
+    probe.X_CO.translation() = c.t_CO + best_s * c.free_direction_C;  // the search moves it by (hi - lo) / 2
+    const SurfaceSamples samples = samples_for_search(model_data[h.model]->coarse, probe.X_CO, Eigen::Vector3d::Zero(), 0.0,
+                                                      0.5 * (hi - lo) * c.free_direction_C.norm() + 1e-6);
+    auto inliers_at = [&](double s_i) {
+      probe.X_CO.translation() = c.t_CO + s_i * c.free_direction_C;
+      return depth_score(search_support(samples, probe));
+    };
     const int n = std::min(kMaxLineSteps, static_cast<int>(std::floor((hi - lo) / kLineStep)) + 1);
     const double step = (hi - lo) / std::max(1, n - 1);
     double best = -1e300;
@@ -320,11 +330,11 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
     X.translation() = sp.rect_center_C + r * (X0.translation() - sp.rect_center_C);
     return X;
   };
-  auto find_face_turn = [&](Hypothesis& h, const ScenePlane& sp) -> double {  // coarse score
+  auto find_face_turn = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples) -> double {  // coarse score
     Hypothesis probe = h;
     auto score = [&](double a) {
       probe.X_CO = turn_face(h.X_CO, sp, a);
-      return twin_score(coarse_support(probe));
+      return twin_score(search_support(samples, probe));
     };
     double best_a = 0.0, best = score(0.0);
     for (double a = -kMaxFaceTurn; a <= kMaxFaceTurn + 1e-9; a += kFaceTurnStep) {
@@ -338,11 +348,11 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
     h.X_CO = turn_face(h.X_CO, sp, best_a);
     return best;
   };
-  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp) -> double {  // fine score
+  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples) -> double {  // fine score
     Hypothesis probe = h;
     auto score = [&](const Pose& X) {
       probe.X_CO = X;
-      return twin_score(coarse_support(probe));
+      return twin_score(search_support(samples, probe));
     };
     const Pose X0 = h.X_CO;
     double best_a = 0.0, best = score(X0);
@@ -496,11 +506,18 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
           // the same §7 counts per seed, with 16 % less time in this stage.
           const std::size_t n_turns = std::min<std::size_t>(2, turns.size());
           std::vector<double> turned(n_turns);
-          for (std::size_t k = 0; k < n_turns; ++k) turned[k] = find_face_turn(turns[k].second, features.planes[pi]);
+          // The searches turn a pose by at most kMaxFaceTurn and then two halvings of the step, and
+          // shift it by two steps on each of two axes.
+          std::vector<SurfaceSamples> search(n_turns);
+          for (std::size_t k = 0; k < n_turns; ++k) {
+            search[k] = samples_for_search(model_data[mi]->coarse, turns[k].second.X_CO, features.planes[pi].rect_center_C,
+                                           kMaxFaceTurn + 0.75 * kFaceTurnStep, 1.5 * kFaceShift * std::sqrt(2.0));
+            turned[k] = find_face_turn(turns[k].second, features.planes[pi], search[k]);
+          }
           const std::size_t lead = (n_turns == 2 && turned[1] > turned[0]) ? 1 : 0;
           for (std::size_t k = 0; k < n_turns; ++k) {
             Hypothesis& h = turns[k].second;
-            const double score = k == lead ? settle_face(h, features.planes[pi]) : twin_score(support_of(h));
+            const double score = k == lead ? settle_face(h, features.planes[pi], search[k]) : twin_score(support_of(h));
             if (score > best_score) {
               second = best_score;
               best_score = score;
