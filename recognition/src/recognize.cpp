@@ -3,6 +3,7 @@
 #include "binpick/recognition/recognize.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/hash.hpp"
 #include "binpick/recognition/face_poses.hpp"
 #include "binpick/recognition/flips.hpp"
 #include "binpick/recognition/hough.hpp"
@@ -171,7 +172,16 @@ struct ModelSamples {
 };
 
 // What sample_surface() and near_symmetries() read: the mesh (or, without one, the box) and the
-// box. Compared exactly after the hash matches, so a model changed in place is never confused.
+// box. Compared exactly after the hash matches, so a model changed in place is never confused; a
+// lookup hashes and compares the model where it is, and only a miss copies it.
+std::uint64_t model_hash(const ObjectModel& m) {
+  const Eigen::Matrix4d X_OB = m.boundary_box.X_AB.matrix();
+  std::uint64_t h = fnv1a(m.mesh.vertices.data(), m.mesh.vertices.size() * sizeof(Eigen::Vector3d));
+  h = fnv1a(m.mesh.triangles.data(), m.mesh.triangles.size() * sizeof(Eigen::Vector3i), h);
+  h = fnv1a(X_OB.data(), sizeof(double) * 16, h);
+  return fnv1a(m.boundary_box.half_extents.data(), sizeof(double) * 3, h);
+}
+
 struct ModelKey {
   std::vector<Eigen::Vector3d> vertices;
   std::vector<Eigen::Vector3i> triangles;
@@ -179,23 +189,12 @@ struct ModelKey {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();
   std::uint64_t hash = 0;
 
-  explicit ModelKey(const ObjectModel& m)
+  ModelKey(const ObjectModel& m, std::uint64_t h)
       : vertices(m.mesh.vertices), triangles(m.mesh.triangles), X_OB(m.boundary_box.X_AB.matrix()),
-        half_extents(m.boundary_box.half_extents) {
-    std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the raw bytes
-    auto mix = [&h](const void* data, std::size_t bytes) {
-      const auto* b = static_cast<const unsigned char*>(data);
-      for (std::size_t i = 0; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
-    };
-    mix(vertices.data(), vertices.size() * sizeof(Eigen::Vector3d));
-    mix(triangles.data(), triangles.size() * sizeof(Eigen::Vector3i));
-    mix(X_OB.data(), sizeof(double) * 16);
-    mix(half_extents.data(), sizeof(double) * 3);
-    hash = h;
-  }
-  bool operator==(const ModelKey& o) const {
-    return hash == o.hash && vertices == o.vertices && triangles == o.triangles && X_OB == o.X_OB &&
-           half_extents == o.half_extents;
+        half_extents(m.boundary_box.half_extents), hash(h) {}
+  bool matches(const ObjectModel& m, std::uint64_t h) const {
+    return hash == h && vertices == m.mesh.vertices && triangles == m.mesh.triangles &&
+           X_OB == m.boundary_box.X_AB.matrix() && half_extents == m.boundary_box.half_extents;
   }
 };
 
@@ -222,12 +221,12 @@ std::shared_ptr<const ModelSamples> compute_model_samples(const ObjectModel& m) 
 std::shared_ptr<const ModelSamples> model_samples(const ObjectModel& m) {
   ModelCache& cache = model_cache();
   if (!cache.enabled) return compute_model_samples(m);
-  ModelKey key(m);
+  const std::uint64_t h = model_hash(m);
   for (const auto& [k, v] : cache.entries)
-    if (k == key) return v;
+    if (k.matches(m, h)) return v;
   auto v = compute_model_samples(m);
   if (cache.entries.size() >= kModelCacheEntries) cache.entries.erase(cache.entries.begin());
-  cache.entries.emplace_back(std::move(key), v);
+  cache.entries.emplace_back(ModelKey(m, h), v);
   return v;
 }
 
