@@ -13,6 +13,7 @@
 #include "binpick/recognition/refine.hpp"
 #include "binpick/recognition/search_samples.hpp"
 #include "binpick/recognition/verify.hpp"
+#include "recognize_detail.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -246,10 +247,17 @@ RecognitionResult recognize_features(const std::vector<ObjectModel>& models, con
 
 RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
                                      const Camera& camera, const RecognitionParams& params, const DepthImage* depth) {
+  RecognitionResult result = detail::recognize_without_features(models, features, camera, params, depth);
+  result.features = features;
+  return result;
+}
+
+RecognitionResult detail::recognize_without_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
+                                                     const Camera& camera, const RecognitionParams& params,
+                                                     const DepthImage* depth) {
   validate(params);
   const auto t_total = Clock::now();
   RecognitionResult result;
-  result.features = features;
   RecognitionStats& st = result.stats;
   st.planes = static_cast<int>(features.planes.size());
   st.cylinders = params.cylinders ? static_cast<int>(features.cylinders.size()) : 0;

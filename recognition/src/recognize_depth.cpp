@@ -3,9 +3,11 @@
 #include "binpick/recognition/recognize.hpp"
 
 #include "binpick/core/error.hpp"
+#include "recognize_detail.hpp"
 
 #include <chrono>
 #include <string>
+#include <utility>
 
 namespace binpick::recognition {
 
@@ -20,7 +22,8 @@ RecognitionResult recognize(const std::vector<ObjectModel>& models, const DepthI
   const auto t0 = std::chrono::steady_clock::now();
   SceneFeatures features = extract_features(depth, camera.intrinsics, params);
   const double features_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  RecognitionResult result = recognize_features(models, features, camera, params, &depth);
+  RecognitionResult result = detail::recognize_without_features(models, features, camera, params, &depth);
+  result.features = std::move(features);  // a per-pixel map: a copy would cost a frame's page faults
   result.stats.features_ms = features_ms;
   result.stats.total_ms += features_ms;
   return result;
