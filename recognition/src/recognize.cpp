@@ -21,9 +21,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <set>
 #include <string>
+#include <unordered_map>
 
 namespace binpick::recognition {
 
@@ -172,6 +174,28 @@ struct ModelSamples {
   std::vector<NearSymmetry> flips;
 };
 
+// A model and the exact bits of a pose (rotation and translation): equal keys give equal
+// depth_support, so repeated evaluations are looked up (SupportMemo).
+struct PoseKey {
+  int model = 0;
+  double X[12] = {};
+  PoseKey(int m, const Pose& X_CO) : model(m) {
+    Eigen::Map<Eigen::Matrix3d>{X} = X_CO.linear();
+    Eigen::Map<Eigen::Vector3d>{X + 9} = X_CO.translation();
+  }
+  bool operator==(const PoseKey& o) const { return model == o.model && std::memcmp(X, o.X, sizeof(X)) == 0; }
+};
+struct PoseKeyHash {
+  std::size_t operator()(const PoseKey& k) const {
+    return static_cast<std::size_t>(fnv1a(k.X, sizeof(k.X), fnv1a(&k.model, sizeof(k.model))));
+  }
+};
+struct MemoEntry {
+  DepthSupport support;
+  bool has_pixels = false;  // inlier_pixels was asked for
+};
+using SupportMemo = std::unordered_map<PoseKey, MemoEntry, PoseKeyHash>;
+
 // What sample_surface() and near_symmetries() read: the mesh (or, without one, the box) and the
 // box. Compared exactly after the hash matches, so a model changed in place is never confused; a
 // lookup hashes and compares the model where it is, and only a miss copies it.
@@ -271,12 +295,25 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
   std::vector<std::shared_ptr<const ModelSamples>> model_data(models.size());
   if (use_depth)
     for (std::size_t mi = 0; mi < models.size(); ++mi) model_data[mi] = model_samples(models[mi]);
+  // A third of the fine and a fifth of the coarse evaluations of a heap frame repeat a pose already
+  // scored (the same hypothesis verified, ranked and compared with its twin): they are looked up.
+  SupportMemo fine_memo, coarse_memo;
   auto support_of = [&](const Hypothesis& h, bool keep_pixels = false) {
-    return depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin,
-                         keep_pixels);
+    const PoseKey key(h.model, h.X_CO);
+    if (const auto it = fine_memo.find(key); it != fine_memo.end() && (it->second.has_pixels || !keep_pixels))
+      return it->second.support;
+    const DepthSupport s = depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
+                                         kSeeThroughMargin, keep_pixels);
+    fine_memo[key] = {s, keep_pixels};
+    return s;
   };
   auto coarse_support = [&](const Hypothesis& h) {
-    return depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
+    const PoseKey key(h.model, h.X_CO);
+    if (const auto it = coarse_memo.find(key); it != coarse_memo.end()) return it->second.support;
+    const DepthSupport s =
+        depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
+    coarse_memo[key] = {s, false};
+    return s;
   };
   // Clearly contradicted hypotheses are dropped before refinement and fine verification.
   auto clearly_wrong = [&](const DepthSupport& s) {
