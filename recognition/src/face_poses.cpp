@@ -9,8 +9,9 @@ namespace binpick::recognition {
 std::vector<Pose> face_poses(const ObjectModel& model, int face, const ScenePlane& plane, double min_fill, double slack) {
   std::vector<Pose> out;
   if (face < 0 || face >= static_cast<int>(model.planes.size())) return out;
+  // An ignored face (the paper's base plane) casts no pair votes, but seen whole it still fixes
+  // the pose: whether to pose from it is the caller's choice.
   const PlanarFeature& mp = model.planes[face];
-  if (mp.ignore) return out;
   // Long and short sides of both rectangles, with the axis along each.
   auto sides = [](double hu, double hv, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
     return hu >= hv ? std::make_pair(std::make_pair(hu, hv), std::make_pair(u, v)) : std::make_pair(std::make_pair(hv, hu), std::make_pair(v, u));

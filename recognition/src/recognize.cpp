@@ -526,7 +526,9 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
         if (!mp.ignore) largest = std::max(largest, mp.area);
       for (std::size_t pi = 0; pi < features.planes.size(); ++pi)
         for (std::size_t f = 0; f < model.planes.size(); ++f) {
-          if (model.planes[f].ignore || model.planes[f].area < kMinFaceShare * largest) continue;
+          // Ignored faces too: the block's base plane casts no pair votes (paper §7), yet a block
+          // lying upside down shows nothing else that the range finder sees well.
+          if (model.planes[f].area < kMinFaceShare * largest) continue;
           // The face's turns compete: only one the image prefers clearly over all the others is
           // tried (a face seen alone often cannot tell a half-turned twin apart). The two the
           // coarse samples prefer are turned into place first, then compared on fine ones.
@@ -553,7 +555,9 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
           // The searches turn a pose by at most kMaxFaceTurn and then two halvings of the step, and
           // shift it by two steps on each of two axes.
           std::vector<SurfaceSamples> search(n_turns);
+          std::vector<Pose> untouched(n_turns);
           for (std::size_t k = 0; k < n_turns; ++k) {
+            untouched[k] = turns[k].second.X_CO;
             search[k] = samples_for_search(model_data[mi]->coarse, turns[k].second.X_CO, features.planes[pi].rect_center_C,
                                            kMaxFaceTurn + 0.75 * kFaceTurnStep, 1.5 * kFaceShift * std::sqrt(2.0));
             turned[k] = find_face_turn(turns[k].second, features.planes[pi], search[k]);
@@ -561,7 +565,20 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
           const std::size_t lead = (n_turns == 2 && turned[1] > turned[0]) ? 1 : 0;
           for (std::size_t k = 0; k < n_turns; ++k) {
             Hypothesis& h = turns[k].second;
-            const double score = k == lead ? settle_face(h, features.planes[pi], search[k]) : twin_score(support_of(h));
+            double score = k == lead ? settle_face(h, features.planes[pi], search[k]) : twin_score(support_of(h));
+            // A face seen whole with clean edges already gives the pose its rectangle fixes; the
+            // coarse samples' turn and shift then only add their own noise (measured on the §7
+            // layout: 5 of 6 blocks posed from one face scored better on fine samples untouched,
+            // and the settled poses failed verification by seeing through their steep sides).
+            // Both turns get the better of the two, so a twin does not win against a turn that
+            // the coarse search moved off its face.
+            Hypothesis u = h;
+            u.X_CO = untouched[k];
+            const double su = twin_score(support_of(u));
+            if (su > score) {
+              score = su;
+              h.X_CO = u.X_CO;
+            }
             if (score > best_score) {
               second = best_score;
               best_score = score;
