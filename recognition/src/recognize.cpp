@@ -572,12 +572,14 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             // and the settled poses failed verification by seeing through their steep sides).
             // Both turns get the better of the two, so a twin does not win against a turn that
             // the coarse search moved off its face.
-            Hypothesis u = h;
-            u.X_CO = untouched[k];
-            const double su = twin_score(support_of(u));
-            if (su > score) {
-              score = su;
-              h.X_CO = u.X_CO;
+            if ((h.X_CO.matrix() - untouched[k].matrix()).cwiseAbs().maxCoeff() > 1e-9) {
+              Hypothesis u = h;
+              u.X_CO = untouched[k];
+              const double su = twin_score(support_of(u));
+              if (su > score) {
+                score = su;
+                h.X_CO = u.X_CO;
+              }
             }
             if (score > best_score) {
               second = best_score;
