@@ -572,7 +572,9 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             // and the settled poses failed verification by seeing through their steep sides).
             // Both turns get the better of the two, so a twin does not win against a turn that
             // the coarse search moved off its face.
-            if ((h.X_CO.matrix() - untouched[k].matrix()).cwiseAbs().maxCoeff() > 1e-9) {
+            // Only where the turned pose found some support at all (most scene planes fit some
+            // face of the model by size and are explained by nothing): the fine check costs.
+            if (turned[k] > 0.0 && (h.X_CO.matrix() - untouched[k].matrix()).cwiseAbs().maxCoeff() > 1e-9) {
               Hypothesis u = h;
               u.X_CO = untouched[k];
               const double su = twin_score(support_of(u));
