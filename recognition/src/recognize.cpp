@@ -64,6 +64,7 @@ struct Hypothesis {
   std::vector<SceneRef> features;  // distinct scene features of the supporting votes
   std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
   bool low = false;  // from a low peak: a detection only when the image confirms it strictly
+  int face_plane = -1;  // posed from this one whole scene plane (face_poses), else -1
 };
 
 std::vector<SceneRef> features_of(const std::vector<int>& vote_ids, const std::vector<Vote>& votes) {
@@ -137,6 +138,8 @@ constexpr double kMaxLowSeeThrough = 0.03;
 constexpr double kMinLowInlierFraction = 0.35;
 constexpr double kMinLowMeasuredInliers = 0.6;  // of the measured samples, when shadows hide many
 constexpr double kMinLowFacingInliers = 0.2;
+constexpr double kFaceNudge = 0.001;            // m: fine shifts of a face pose at verification (then halved)
+constexpr double kMaxFaceNudgeThrough = 2.0;    // of the see-through bound: only near misses are settled
 constexpr double kFaceMinFill = 0.8;        // a single face seen whole: each rectangle side at least this of the model's
 constexpr double kFaceSlack = 0.004;        // m a scene rectangle side may exceed the model's
 constexpr double kMinFaceShare = 0.3;       // of the largest face's area: faces large enough to pose from alone
@@ -539,6 +542,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             h.X_CO = X;
             h.support = 1;
             h.low = true;
+            h.face_plane = static_cast<int>(pi);
             h.features = {SceneRef{FeatureType::kPlane, static_cast<int>(pi)}};
             const double coarse_score = twin_score(coarse_support(h));
             turns.emplace_back(coarse_score, std::move(h));
@@ -674,8 +678,32 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
   if (use_depth) {
     std::vector<Hypothesis> kept;
     for (auto& h : detected) {
-      const DepthSupport s = support_of(h);
+      DepthSupport s = support_of(h);
       const double max_through = h.low ? kMaxLowSeeThrough : kMaxSeeThrough;
+      // A pose from one face is only as exact as the region's outline; a fraction of a millimetre
+      // off, the few measured samples on its steep sides fall beyond the silhouette (measured on
+      // the §7 layout: 0.6 mm off gave 3.5-4.7 % seen through, the true pose none). Where that
+      // alone would reject it, the fine samples settle it by sub-millimetre shifts in the face.
+      if (h.face_plane >= 0 && s.measured >= kMinVerifySamples && s.through_fraction() > max_through &&
+          s.through_fraction() <= kMaxFaceNudgeThrough * max_through) {
+        const ScenePlane& sp = features.planes[h.face_plane];
+        double best = twin_score(s);
+        Hypothesis probe = h;
+        for (const double step : {kFaceNudge, 0.5 * kFaceNudge}) {
+          const Pose X0 = h.X_CO;
+          for (const Eigen::Vector3d& dir : {sp.rect_axis_u_C, sp.rect_axis_v_C})
+            for (const double sign : {-1.0, 1.0}) {
+              probe.X_CO = X0;
+              probe.X_CO.translation() += sign * step * dir;
+              const DepthSupport sn = support_of(probe);
+              if (twin_score(sn) > best) {
+                best = twin_score(sn);
+                h.X_CO = probe.X_CO;
+                s = sn;
+              }
+            }
+        }
+      }
       const double min_inliers = h.low ? kMinLowInlierFraction : kMinInlierFraction;
       // A low hypothesis explains enough of its facing surface, or, where the sensor's shadows
       // leave much of it unmeasured, most of what was measured.
