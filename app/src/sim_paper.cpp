@@ -17,6 +17,7 @@
 #include "binpick/core/source_paths.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 #include <cstdio>
 #include <sstream>
@@ -40,7 +41,9 @@ Spread spread(std::vector<double> v) {
 
 std::string row(const char* name, const char* paper, const Spread& s, const char* fmt) {
   char a[64], b[64], c[64], line[256];
-  std::snprintf(a, sizeof(a), fmt, s.median);
+  // The median of an even number of counts can fall halfway: "%.0f" would print 19.5 as 20.
+  const bool half = std::string(fmt) == "%.0f" && s.median != std::floor(s.median);
+  std::snprintf(a, sizeof(a), half ? "%.1f" : fmt, s.median);
   std::snprintf(b, sizeof(b), fmt, s.lo);
   std::snprintf(c, sizeof(c), fmt, s.hi);
   std::snprintf(line, sizeof(line), "| %s | %s | %s | %s – %s |\n", name, paper, a, b, c);
@@ -108,6 +111,11 @@ int run_paper_sim20_command(const PaperCommand& command) {
   md << row("votes as % of nC2", "13 %", spread(pct), "%.1f %%");
   md << row("objects detected correctly (of 20)", "12", spread(correct), "%.0f");
   md << row("false detections", "—", spread(false_det), "%.0f");
+  {
+    double total = 0;
+    for (const double f : false_det) total += f;
+    md << "| false detections, all seeds together | — | " << total << " | |\n";
+  }
   md << row("recall over objects ≥ 50 % visible", "—", spread(recall), "%.2f");
   md << row("low peaks", "3 objects as low peaks", spread(low_peaks), "%.0f");
   md << row("possible objects", "—", spread(possible), "%.0f");
