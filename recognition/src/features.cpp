@@ -1,10 +1,14 @@
-// extract_features(): input checks, then normals -> planes -> cylinders, each stage timed.
+// extract_features(): input checks, then normals -> planes -> cylinders, each stage timed. A full-size
+// image is segmented on a 2×2-binned cloud (a quarter of the per-pixel work in every stage; the
+// binning also halves the range noise) and the labels are mapped back to the full image.
 #include "features_detail.hpp"
 
 #include "binpick/core/error.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace binpick::recognition {
@@ -32,6 +36,66 @@ double ms_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
+// Images at least this size are binned 2×2; smaller ones (unit tests' tiny inputs, thumbnails) keep
+// every pixel, where a face would otherwise shrink to a handful of cells.
+constexpr int kMinBinnedWidth = 128, kMinBinnedHeight = 96;
+
+// Intrinsics of the 2×2-binned image: cell (u', v') covers pixels 2u'..2u'+1, centred at 2u'+0.5.
+CameraIntrinsics binned_intrinsics(const CameraIntrinsics& K) {
+  CameraIntrinsics B = K;
+  B.width = K.width / 2;
+  B.height = K.height / 2;
+  B.fx = 0.5 * K.fx;
+  B.fy = 0.5 * K.fy;
+  B.cx = 0.5 * (K.cx - 0.5);
+  B.cy = 0.5 * (K.cy - 0.5);
+  return B;
+}
+
+// A cell's point is the mean of its valid pixels on the nearest surface (within one pixel's depth
+// jump of the nearest), so a cell across a silhouette takes the front object, never a point in
+// the gap between the two surfaces.
+void bin_cloud(const detail::Cloud& full, const CameraIntrinsics& K, detail::Cloud& out) {
+  const int W = full.width / 2, H = full.height / 2;
+  out.width = W;
+  out.height = H;
+  out.points.resize(static_cast<std::size_t>(W) * H);
+  out.normals.resize(static_cast<std::size_t>(W) * H);
+  const float ifx = static_cast<float>(1.0 / K.fx);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::size_t FW = static_cast<std::size_t>(full.width);
+  for (int v = 0; v < H; ++v) {
+    const Eigen::Vector3f* r0 = full.points.data() + static_cast<std::size_t>(2 * v) * FW;
+    const Eigen::Vector3f* r1 = r0 + FW;
+    for (int u = 0; u < W; ++u) {
+      const Eigen::Vector3f* q[4] = {r0 + 2 * u, r0 + 2 * u + 1, r1 + 2 * u, r1 + 2 * u + 1};
+      float zmin = std::numeric_limits<float>::infinity();
+      for (const Eigen::Vector3f* p : q)
+        if (p->z() < zmin) zmin = p->z();  // NaN compares false: holes never win
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero(), nsum = Eigen::Vector3f::Zero();
+      int n = 0, nn = 0;
+      if (std::isfinite(zmin)) {
+        const float tol = detail::jump_tolerance(zmin, ifx, 1);
+        for (const Eigen::Vector3f* p : q)
+          if (p->z() - zmin < tol) {
+            sum += *p;
+            ++n;
+            const Eigen::Vector3f& nrm = full.normals[static_cast<std::size_t>(p - full.points.data())];
+            if (std::isfinite(nrm.z())) {
+              nsum += nrm;
+              ++nn;
+            }
+          }
+      }
+      const std::size_t c = static_cast<std::size_t>(v) * W + u;
+      out.points[c] = n > 0 ? Eigen::Vector3f(sum / static_cast<float>(n)) : Eigen::Vector3f(nan, nan, nan);
+      // A cell's normal: the mean of its pixels' normals, kept only when they agree (not across a crease).
+      const float len = nsum.norm();
+      out.normals[c] = nn > 0 && len > 0.9f * static_cast<float>(nn) ? Eigen::Vector3f(nsum / len) : Eigen::Vector3f(nan, nan, nan);
+    }
+  }
+}
+
 }  // namespace
 
 SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics,
@@ -54,14 +118,81 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
   const auto t0 = std::chrono::steady_clock::now();
   // Reused between frames of one thread: the full-image buffers would otherwise cost page faults
   // comparable to the work itself. Contents never carry over (every element is rewritten).
-  static thread_local detail::Cloud cloud;
+  static thread_local detail::Cloud cloud, binned;
   detail::back_project(depth, intrinsics, cloud);
+  const bool bin = depth.width >= kMinBinnedWidth && depth.height >= kMinBinnedHeight;
+  if (!bin) {
+    detail::compute_normals(cloud, intrinsics, half_window);
+    out.normals_ms = ms_since(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    out.planes = detail::extract_planes(cloud, intrinsics, params, half_window, out.region);
+    out.cylinders = detail::extract_cylinders(cloud, intrinsics, params, out.planes, out.region);
+    out.regions_ms = ms_since(t1);
+    return out;
+  }
+
+  // The binned pipeline: windows and pixel counts scaled to the cell size, metric tolerances kept.
+  const CameraIntrinsics BK = binned_intrinsics(intrinsics);
   detail::compute_normals(cloud, intrinsics, half_window);
+  bin_cloud(cloud, intrinsics, binned);
+  const int binned_window = std::max(1, half_window / 2);
   out.normals_ms = ms_since(t0);
 
   const auto t1 = std::chrono::steady_clock::now();
-  out.planes = detail::extract_planes(cloud, intrinsics, params, half_window, out.region);
-  out.cylinders = detail::extract_cylinders(cloud, intrinsics, params, out.planes, out.region);
+  RecognitionParams bp = params;
+  bp.min_region_pixels = std::max(3, params.min_region_pixels / 4);
+  static thread_local std::vector<int> cells;
+  out.planes = detail::extract_planes(binned, BK, bp, binned_window, cells, 4);
+  out.cylinders = detail::extract_cylinders(binned, BK, bp, out.planes, cells);
+  // Back to full pixels: a valid pixel takes its cell's label when it lies on that cell's surface
+  // (a cell on a silhouette or a crease also holds pixels of the other side), and the plane
+  // measures that depend on the pixel grid (area, covering rectangle, RMS) are taken there.
+  const int W = depth.width, H = depth.height, BW = BK.width, BH = BK.height;
+  const int P = static_cast<int>(out.planes.size());
+  const int C = static_cast<int>(out.cylinders.size());
+  const float tol = static_cast<float>(params.plane_distance_tol);
+  std::vector<Eigen::Vector3f> pn(static_cast<std::size_t>(P)), cc(static_cast<std::size_t>(C)), ca(static_cast<std::size_t>(C));
+  std::vector<float> pd(static_cast<std::size_t>(P)), cr(static_cast<std::size_t>(C));
+  for (int p = 0; p < P; ++p) {
+    pn[p] = out.planes[p].normal_C.cast<float>();
+    pd[p] = static_cast<float>(out.planes[p].offset);
+  }
+  for (int c = 0; c < C; ++c) {
+    cc[c] = out.cylinders[c].center_C.cast<float>();
+    ca[c] = out.cylinders[c].axis_C.cast<float>();
+    cr[c] = static_cast<float>(out.cylinders[c].radius);
+  }
+  std::vector<double> ss(static_cast<std::size_t>(P + C), 0.0);
+  std::vector<int> count(static_cast<std::size_t>(P + C), 0);
+  out.region.assign(static_cast<std::size_t>(W) * H, -1);
+  for (int v = 0; v < 2 * BH; ++v) {
+    const int* crow = cells.data() + static_cast<std::size_t>(v / 2) * BW;
+    int* row = out.region.data() + static_cast<std::size_t>(v) * W;
+    const Eigen::Vector3f* pts = cloud.points.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < 2 * BW; ++u) {
+      const int id = crow[u / 2];
+      if (id < 0) continue;
+      const Eigen::Vector3f& q = pts[u];
+      float e;
+      if (id < P) {
+        e = pn[id].dot(q) - pd[id];
+      } else {
+        const Eigen::Vector3f w = q - cc[id - P];
+        e = (w - w.dot(ca[id - P]) * ca[id - P]).norm() - cr[id - P];
+      }
+      if (!(std::abs(e) < tol)) continue;  // also a missing pixel (NaN)
+      row[u] = id;
+      ss[id] += static_cast<double>(e) * e;
+      ++count[id];
+    }
+  }
+  for (int p = 0; p < P; ++p)
+    if (count[p] > 0) out.planes[p].rms = std::sqrt(ss[p] / count[p]);
+  for (int c = 0; c < C; ++c) {
+    out.cylinders[c].pixel_count = count[P + c];
+    if (count[P + c] > 0) out.cylinders[c].rms = std::sqrt(ss[P + c] / count[P + c]);
+  }
+  detail::measure_planes(out.planes, out.region, intrinsics);
   out.regions_ms = ms_since(t1);
   return out;
 }

@@ -93,10 +93,15 @@ void validate_depth_for_features(const DepthImage& depth, const CameraIntrinsics
 void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, Cloud& cloud);
 
 /// Region growing of planes over the free pixels; writes plane indices into `label` (others stay
-/// kFree or kCurved) and returns the fitted planes (rectangles included).
+/// kFree or kCurved) and returns the fitted planes (rectangles included). Seeds are fitted on
+/// block×block cells (8 at full resolution, 4 on the 2×2-binned cloud: the same 8 image pixels).
 std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& intrinsics,
                                        const RecognitionParams& params, int normal_half_window,
-                                       std::vector<int>& label);
+                                       std::vector<int>& label, int block = 8);
+
+/// Area, pixel count and covering rectangle of each plane from the pixels labelled with its index
+/// (labels outside 0..planes.size()-1 are ignored) of an image with the intrinsics K.
+void measure_planes(std::vector<ScenePlane>& planes, const std::vector<int>& label, const CameraIntrinsics& K);
 
 /// Cylinders from the pixels that no plane took and from thin planes (strips the plane angle
 /// tolerance cut out of a curved surface; those planes are removed). Rewrites `label` to the final

@@ -16,7 +16,6 @@ namespace binpick::recognition::detail {
 
 namespace {
 
-constexpr int kBlock = 8;
 constexpr double kMinBlockFill = 0.75;
 // A grown region whose surface bends more than this (1/m, i.e. radius of curvature < ~80 mm) is a
 // strip of a curved surface, not a plane: it is handed to the cylinder stage.
@@ -143,9 +142,83 @@ bool fit_plane(const Moments& m, Eigen::Vector3d& normal, double& offset, Eigen:
   return std::isfinite(offset);
 }
 
+void measure_planes(std::vector<ScenePlane>& planes, const std::vector<int>& label, const CameraIntrinsics& K) {
+  const int W = K.width, H = K.height;
+  const int P = static_cast<int>(planes.size());
+  for (ScenePlane& plane : planes) {
+    plane.area = 0.0;
+    plane.pixel_count = 0;
+  }
+  // Area: a pixel's footprint on its plane is z²/(fx·fy·|n·ray|) with z = offset/(n·ray). Summed
+  // over runs of one label along a row, so the per-plane bookkeeping happens once per run.
+  const double ifxy = 1.0 / (K.fx * K.fy);
+  std::vector<double> ray_x(static_cast<std::size_t>(W));
+  for (int u = 0; u < W; ++u) ray_x[u] = (u - K.cx) / K.fx;
+  std::vector<std::vector<std::array<int, 3>>> rows(planes.size());  // (v, u_min, u_max)
+  for (int v = 0; v < H; ++v) {
+    const double rv = (v - K.cy) / K.fy;
+    const int* row = label.data() + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u < W;) {
+      const int id = row[u];
+      if (id < 0 || id >= P) {
+        ++u;
+        continue;
+      }
+      ScenePlane& plane = planes[id];
+      const double nx = plane.normal_C.x(), base = plane.normal_C.y() * rv + plane.normal_C.z();
+      double s = 0.0;
+      int end = u;
+      for (;;) {
+        const double nr = std::min(-0.05, nx * ray_x[end] + base);  // n·ray < 0 seen from the front
+        s += 1.0 / (nr * nr * std::abs(nr));
+        ++end;
+        if (end >= W || row[end] != id) break;
+      }
+      plane.area += plane.offset * plane.offset * ifxy * s;
+      plane.pixel_count += end - u;
+      auto& rr = rows[id];
+      if (rr.empty() || rr.back()[0] != v) rr.push_back({v, u, end - 1});
+      else rr.back()[2] = end - 1;
+      u = end;
+    }
+  }
+
+  std::vector<Eigen::Vector2d> pts;
+  for (std::size_t id = 0; id < planes.size(); ++id) {
+    ScenePlane& plane = planes[id];
+    if (plane.pixel_count == 0) continue;
+    // The region's pixel centres, intersected with the plane: a projective map keeps straight image
+    // rows straight, so each row's two end pixels carry its convex hull. The true edge lies about
+    // half a pixel footprint beyond the outermost centres.
+    Eigen::Vector3d e1, e2;
+    plane_basis(plane.normal_C, e1, e2);
+    pts.clear();
+    for (const auto& [v, u0, u1] : rows[id]) {
+      for (const int u : {u0, u1}) {
+        const Eigen::Vector3d ray((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const double nr = plane.normal_C.dot(ray);
+        if (!(nr < -1e-3)) continue;
+        const Eigen::Vector3d q = ray * (plane.offset / nr) - plane.centroid_C;
+        pts.emplace_back(q.dot(e1), q.dot(e2));
+      }
+    }
+    const Rect2 rect = min_area_rectangle(pts);
+    Eigen::Vector3d axis_u = rect.axis_u.x() * e1 + rect.axis_u.y() * e2;
+    Eigen::Index k;
+    axis_u.cwiseAbs().maxCoeff(&k);
+    if (axis_u(k) < 0.0) axis_u = -axis_u;
+    plane.rect_center_C = plane.centroid_C + rect.center.x() * e1 + rect.center.y() * e2;
+    plane.rect_axis_u_C = axis_u.normalized();
+    plane.rect_axis_v_C = plane.normal_C.cross(plane.rect_axis_u_C);
+    const double half_footprint = 0.5 * std::sqrt(plane.area / plane.pixel_count);
+    plane.rect_half_u = rect.half_u + half_footprint;
+    plane.rect_half_v = rect.half_v + half_footprint;
+  }
+}
+
 std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& K,
                                        const RecognitionParams& params, int normal_half_window,
-                                       std::vector<int>& label) {
+                                       std::vector<int>& label, int block) {
   const int W = cloud.width, H = cloud.height;
   const int N = W * H;
   label.assign(static_cast<std::size_t>(N), kFree);
@@ -155,7 +228,7 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   const double dist_tol = params.plane_distance_tol;
 
   // 1. Block fits: the seeds, flattest first.
-  const int bw = W / kBlock, bh = H / kBlock;
+  const int bw = W / block, bh = H / block;
   std::vector<Seed> seeds;
   seeds.reserve(static_cast<std::size_t>(bw) * bh);
   std::vector<Seed> blocks;
@@ -163,10 +236,10 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   for (int by = 0; by < bh; ++by) {
     for (int bx = 0; bx < bw; ++bx) {
       Moments m;
-      for (int v = by * kBlock; v < (by + 1) * kBlock; ++v)
-        for (int u = bx * kBlock; u < (bx + 1) * kBlock; ++u)
+      for (int v = by * block; v < (by + 1) * block; ++v)
+        for (int u = bx * block; u < (bx + 1) * block; ++u)
           if (cloud.has_normal(v * W + u)) m.add(cloud.points[v * W + u]);
-      if (m.n < kMinBlockFill * kBlock * kBlock) continue;
+      if (m.n < kMinBlockFill * block * block) continue;
       Seed s;
       Eigen::Vector3d c;
       if (!fit_plane(m, s.n, s.d, c, s.mse, true)) continue;
@@ -215,9 +288,9 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   for (const Seed& seed : seeds) {
     const int bx = seed.block % bw, by = seed.block / bw;
     int free = 0;
-    for (int v = by * kBlock; v < (by + 1) * kBlock; ++v)
-      for (int u = bx * kBlock; u < (bx + 1) * kBlock; ++u) free += label[v * W + u] == kFree;
-    if (free < kBlock * kBlock / 2) continue;
+    for (int v = by * block; v < (by + 1) * block; ++v)
+      for (int u = bx * block; u < (bx + 1) * block; ++u) free += label[v * W + u] == kFree;
+    if (free < block * block / 2) continue;
 
     const int rid = static_cast<int>(regions.size());
     const std::size_t start = order.size();
@@ -226,8 +299,8 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
     r.d = seed.d;
     r.tol = dist_tol;
     sync(r);
-    for (int v = by * kBlock; v < (by + 1) * kBlock; ++v) {
-      for (int u = bx * kBlock; u < (bx + 1) * kBlock; ++u) {
+    for (int v = by * block; v < (by + 1) * block; ++v) {
+      for (int u = bx * block; u < (bx + 1) * block; ++u) {
         const int i = v * W + u;
         if (growable[i] && accept(i, r)) {
           label[i] = rid;
@@ -404,80 +477,16 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   }
   for (int r = 0; r < R; ++r) final_id[r] = final_id[find(r)];
 
-  // Area: a pixel's footprint on its plane is z²/(fx·fy·|n·ray|) with z = offset/(n·ray). Summed
-  // over runs of one label along a row, so the per-plane bookkeeping happens once per run.
-  const double ifxy = 1.0 / (K.fx * K.fy);
-  std::vector<double> ray_x(static_cast<std::size_t>(W));
-  for (int u = 0; u < W; ++u) ray_x[u] = (u - K.cx) / K.fx;
-  std::vector<std::vector<std::array<int, 3>>> rows(planes.size());  // (v, u_min, u_max)
-  for (int v = 0; v < H; ++v) {
-    const double rv = (v - K.cy) / K.fy;
-    int* row = label.data() + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < W;) {
-      if (row[u] < 0) {
-        ++u;
-        continue;
-      }
-      const int id = final_id[row[u]];
-      row[u] = id;
-      if (id < 0) {
-        ++u;
-        continue;
-      }
-      ScenePlane& plane = planes[id];
-      const double nx = plane.normal_C.x(), base = plane.normal_C.y() * rv + plane.normal_C.z();
-      double s = 0.0;
-      int end = u;
-      for (;;) {
-        const double nr = std::min(-0.05, nx * ray_x[end] + base);  // n·ray < 0 seen from the front
-        s += 1.0 / (nr * nr * std::abs(nr));
-        ++end;
-        if (end >= W || row[end] < 0 || final_id[row[end]] != id) break;
-        row[end] = id;
-      }
-      plane.area += plane.offset * plane.offset * ifxy * s;
-      plane.pixel_count += end - u;
-      auto& rr = rows[id];
-      if (rr.empty() || rr.back()[0] != v) rr.push_back({v, u, end - 1});
-      else rr.back()[2] = end - 1;
-      u = end;
-    }
-  }
+  for (int i = 0; i < N; ++i)
+    if (label[i] >= 0) label[i] = final_id[label[i]] >= 0 ? final_id[label[i]] : kFree;
+  measure_planes(planes, label, K);
 
   std::vector<ScenePlane> kept;
   std::vector<int> kept_id(planes.size(), -1);
-  std::vector<Eigen::Vector2d> pts;
   for (std::size_t id = 0; id < planes.size(); ++id) {
-    ScenePlane& plane = planes[id];
-    if (plane.area < params.min_plane_area || plane.pixel_count < params.min_region_pixels) continue;
-    // The region's pixel centres, intersected with the plane: a projective map keeps straight image
-    // rows straight, so each row's two end pixels carry its convex hull. The true edge lies about
-    // half a pixel footprint beyond the outermost centres.
-    Eigen::Vector3d e1, e2;
-    plane_basis(plane.normal_C, e1, e2);
-    pts.clear();
-    for (const auto& [v, u0, u1] : rows[id]) {
-      for (const int u : {u0, u1}) {
-        const Eigen::Vector3d ray((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
-        const double nr = plane.normal_C.dot(ray);
-        if (!(nr < -1e-3)) continue;
-        const Eigen::Vector3d q = ray * (plane.offset / nr) - plane.centroid_C;
-        pts.emplace_back(q.dot(e1), q.dot(e2));
-      }
-    }
-    const Rect2 rect = min_area_rectangle(pts);
-    Eigen::Vector3d axis_u = rect.axis_u.x() * e1 + rect.axis_u.y() * e2;
-    Eigen::Index k;
-    axis_u.cwiseAbs().maxCoeff(&k);
-    if (axis_u(k) < 0.0) axis_u = -axis_u;
-    plane.rect_center_C = plane.centroid_C + rect.center.x() * e1 + rect.center.y() * e2;
-    plane.rect_axis_u_C = axis_u.normalized();
-    plane.rect_axis_v_C = plane.normal_C.cross(plane.rect_axis_u_C);
-    const double half_footprint = 0.5 * std::sqrt(plane.area / plane.pixel_count);
-    plane.rect_half_u = rect.half_u + half_footprint;
-    plane.rect_half_v = rect.half_v + half_footprint;
+    if (planes[id].area < params.min_plane_area || planes[id].pixel_count < params.min_region_pixels) continue;
     kept_id[id] = static_cast<int>(kept.size());
-    kept.push_back(plane);
+    kept.push_back(planes[id]);
   }
   for (int i = 0; i < N; ++i)
     if (label[i] >= 0) label[i] = kept_id[label[i]] >= 0 ? kept_id[label[i]] : kFree;
