@@ -76,5 +76,26 @@ TEST(FeaturesBinning, NarrowFaceKeepsItsWidth) {
   EXPECT_LT((p.rect_center_C - center).norm(), 1.5 * footprint);
 }
 
+TEST(FeaturesBinning, OddImageSizeKeepsTheLastRowAndColumnUnlabelled) {
+  // 201 × 151: the binned cloud is 100 × 75 cells, and the pixels outside the cells stay -1.
+  CameraIntrinsics K;
+  K.width = 201;
+  K.height = 151;
+  K.fx = K.fy = 300.0;
+  K.cx = 100.0;
+  K.cy = 75.0;
+  const RecognitionParams params;
+  const Eigen::Matrix3d R = rot(Vector3d::UnitX(), 15.0 * kDeg);
+  RaycastScene scene;
+  scene.planes.push_back(InfinitePlane{R * Vector3d(0, 0, -1), -R.col(2).dot(Vector3d(0, 0, 0.8))});
+  const SceneFeatures f = extract_features(render(scene, K), K, params);
+  ASSERT_EQ(f.region.size(), static_cast<std::size_t>(K.width) * K.height);
+  ASSERT_EQ(f.planes.size(), 1u);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(f.planes[0].normal_C.dot(R.col(2))))), 0.2 * kDeg);
+  for (int v = 0; v < K.height; ++v) EXPECT_EQ(f.region[static_cast<std::size_t>(v) * K.width + K.width - 1], -1);
+  for (int u = 0; u < K.width; ++u) EXPECT_EQ(f.region[static_cast<std::size_t>(K.height - 1) * K.width + u], -1);
+  EXPECT_GT(f.planes[0].pixel_count, static_cast<int>(0.95 * 200 * 150));
+}
+
 }  // namespace
 }  // namespace binpick::recognition

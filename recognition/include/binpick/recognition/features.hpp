@@ -51,7 +51,9 @@ struct SceneFeatures {
   double regions_ms = 0.0;   ///< time spent on segmentation and fitting
 };
 
-/// Extracts planes and cylinders. An all-NaN image gives no features (not an error).
+/// Extracts planes and cylinders. An all-NaN image gives no features (not an error). Images of at
+/// least 128×96 pixels are segmented on 2×2 cells (normals from full-resolution pixels); `region`,
+/// pixel counts, areas, covering rectangles and RMS are still given for full-resolution pixels.
 /// Throws InputError when the image size does not match the intrinsics.
 SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics,
                                const RecognitionParams& params);
