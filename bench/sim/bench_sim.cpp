@@ -1,7 +1,9 @@
 // Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts and project castings,
-// the paper-sim layout, and one pick execution (sweep + lift + resettle) on a settled pile of 20.
+// the paper-sim layout, one pick execution (sweep + lift + resettle) on a settled pile of 20, and
+// the physics of whole trials on the default scene (drop, shakes, picks).
 #include "binpick/core/source_paths.hpp"
 #include "binpick/core/model_io.hpp"
+#include "binpick/core/scene.hpp"
 #include "binpick/sim/world.hpp"
 
 #include "../../tests/sim/sim_fixtures.hpp"
@@ -10,6 +12,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
+#include <filesystem>
 
 namespace {
 
@@ -157,6 +161,66 @@ void BM_PickExecution(benchmark::State& state) {
   state.counters["resettle_steps"] = resettle_steps / iters;
 }
 BENCHMARK(BM_PickExecution)->Iterations(3)->Unit(benchmark::kMillisecond);
+
+/// The physics of bin-clearing trials on the default scene (scenes/default.yaml: 20 project
+/// castings, 1 m/s shakes): drop, then alternately a shake and a pick of the highest casting at
+/// its true grasp until the bin is empty (or 40 picks), timed per kind of operation. The picks
+/// and shakes are the loop's, the order is fixed (no recognition), so the figures isolate the
+/// simulator's share of a trial.
+void BM_TrialPhysics(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  Scene scene;
+  std::vector<ObjectModel> models;
+  try {
+    scene = load_scene(std::filesystem::path(BINPICK_SOURCE_DIR) / "scenes/default.yaml");
+    for (const auto& spec : scene.objects) models.push_back(load_model(spec.model));
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const GripperModel gripper;
+  using clock = std::chrono::steady_clock;
+  const auto ms = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
+  double drop_ms = 0, shake_ms = 0, pick_ms = 0, shakes = 0, picks = 0, successes = 0;
+  double drop_steps = 0, shake_steps = 0, resettle_steps = 0;
+  std::uint64_t trial = 0;
+  for (auto _ : state) {
+    sim::World world(scene, models);
+    Rng drop = make_rng(scene.seed, trial, "drop");
+    Rng shake = make_rng(scene.seed, trial, "shake");
+    ++trial;
+    auto t0 = clock::now();
+    const sim::SettleReport populated = world.populate(drop);
+    drop_ms += ms(t0);
+    drop_steps += populated.steps;
+    for (int k = 0; k < 40 && !world.in_bin().empty(); ++k) {
+      if (k > 0) {
+        t0 = clock::now();
+        shake_steps += world.shake(shake, scene.loop.shake_speed).steps;
+        shake_ms += ms(t0);
+        ++shakes;
+        if (world.in_bin().empty()) break;
+      }
+      const PickPlan plan = plan_for(world, gripper);
+      t0 = clock::now();
+      const sim::PickOutcome out = world.execute_pick(plan, gripper);
+      pick_ms += ms(t0);
+      ++picks;
+      successes += out.kind == sim::PickOutcome::kSuccess ? 1 : 0;
+      resettle_steps += out.resettle.steps;
+    }
+  }
+  const double iters = static_cast<double>(state.iterations());
+  state.counters["drop_ms"] = drop_ms / iters;
+  state.counters["drop_steps"] = drop_steps / iters;
+  state.counters["shake_ms"] = shake_ms / std::max(1.0, shakes);
+  state.counters["shake_steps"] = shake_steps / std::max(1.0, shakes);
+  state.counters["pick_ms"] = pick_ms / std::max(1.0, picks);
+  state.counters["resettle_steps"] = resettle_steps / std::max(1.0, picks);
+  state.counters["picks"] = picks / iters;
+  state.counters["success_frac"] = successes / std::max(1.0, picks);
+}
+BENCHMARK(BM_TrialPhysics)->Iterations(4)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
