@@ -12,7 +12,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <filesystem>
 
 namespace {
@@ -163,10 +163,9 @@ void BM_PickExecution(benchmark::State& state) {
 BENCHMARK(BM_PickExecution)->Iterations(3)->Unit(benchmark::kMillisecond);
 
 /// The physics of bin-clearing trials on the default scene (scenes/default.yaml: 20 project
-/// castings, 1 m/s shakes): drop, then alternately a shake and a pick of the highest casting at
-/// its true grasp until the bin is empty (or 40 picks), timed per kind of operation. The picks
-/// and shakes are the loop's, the order is fixed (no recognition), so the figures isolate the
-/// simulator's share of a trial.
+/// castings, 1 m/s shakes): drop, then alternately a shake and a successful pick (the highest
+/// casting removed, the pile resettled) until the bin is empty, timed per kind of operation. No
+/// recognition or planning, so the figures isolate the simulator's share of a trial.
 void BM_TrialPhysics(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);
   Scene scene;
@@ -178,10 +177,14 @@ void BM_TrialPhysics(benchmark::State& state) {
     state.SkipWithError(e.what());
     return;
   }
-  const GripperModel gripper;
-  using clock = std::chrono::steady_clock;
-  const auto ms = [](clock::time_point t0) { return std::chrono::duration<double, std::milli>(clock::now() - t0).count(); };
-  double drop_ms = 0, shake_ms = 0, pick_ms = 0, shakes = 0, picks = 0, successes = 0;
+  // Thread CPU time: the machine is shared, and wall time would count the other processes.
+  const auto now = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+  };
+  const auto ms = [&](double t0) { return now() - t0; };
+  double drop_ms = 0, shake_ms = 0, pick_ms = 0, shakes = 0, picks = 0, settled = 0;
   double drop_steps = 0, shake_steps = 0, resettle_steps = 0;
   std::uint64_t trial = 0;
   for (auto _ : state) {
@@ -189,25 +192,31 @@ void BM_TrialPhysics(benchmark::State& state) {
     Rng drop = make_rng(scene.seed, trial, "drop");
     Rng shake = make_rng(scene.seed, trial, "shake");
     ++trial;
-    auto t0 = clock::now();
+    double t0 = now();
     const sim::SettleReport populated = world.populate(drop);
     drop_ms += ms(t0);
     drop_steps += populated.steps;
-    for (int k = 0; k < 40 && !world.in_bin().empty(); ++k) {
+    for (int k = 0; !world.in_bin().empty(); ++k) {
       if (k > 0) {
-        t0 = clock::now();
+        t0 = now();
         shake_steps += world.shake(shake, scene.loop.shake_speed).steps;
         shake_ms += ms(t0);
         ++shakes;
         if (world.in_bin().empty()) break;
       }
-      const PickPlan plan = plan_for(world, gripper);
-      t0 = clock::now();
-      const sim::PickOutcome out = world.execute_pick(plan, gripper);
+      // A successful pick as execute_pick ends it: the target leaves, the pile resettles.
+      const auto gt = world.ground_truth();
+      int top = -1;
+      for (const auto& o : gt) {
+        if (o.in_bin && (top < 0 || o.X_WO.translation().z() > gt[static_cast<std::size_t>(top)].X_WO.translation().z())) top = o.id;
+      }
+      t0 = now();
+      world.remove(top);
+      const sim::SettleReport r = world.settle();
       pick_ms += ms(t0);
       ++picks;
-      successes += out.kind == sim::PickOutcome::kSuccess ? 1 : 0;
-      resettle_steps += out.resettle.steps;
+      settled += r.settled ? 1 : 0;
+      resettle_steps += r.steps;
     }
   }
   const double iters = static_cast<double>(state.iterations());
@@ -218,7 +227,7 @@ void BM_TrialPhysics(benchmark::State& state) {
   state.counters["pick_ms"] = pick_ms / std::max(1.0, picks);
   state.counters["resettle_steps"] = resettle_steps / std::max(1.0, picks);
   state.counters["picks"] = picks / iters;
-  state.counters["success_frac"] = successes / std::max(1.0, picks);
+  state.counters["resettled_frac"] = settled / std::max(1.0, picks);
 }
 BENCHMARK(BM_TrialPhysics)->Iterations(4)->Unit(benchmark::kMillisecond);
 

@@ -6,6 +6,7 @@
 namespace binpick::sim {
 
 SettleReport World::shake(Rng& rng, double speed) {
+  impl_->at_rest = false;
   // Per-object directions rather than one for the whole bin: a common push only slides the pile
   // against one wall, where it is no easier to grasp. The hop (a quarter of the speed, ~3 mm at
   // 0.3 m/s) frees parts from the friction that would hold them in place.

@@ -246,6 +246,7 @@ World::Impl::~Impl() {
 }
 
 void World::Impl::step() {
+  at_rest = false;
   gDeactivationTime = static_cast<btScalar>(scene.drop.settle_window);
   // maxSubSteps = 0: exactly one step of time_step, no interpolation, no accumulator.
   world.stepSimulation(static_cast<btScalar>(scene.drop.time_step), 0, static_cast<btScalar>(scene.drop.time_step));
@@ -272,6 +273,7 @@ void World::Impl::spawn(int id, const Pose& X_WO_in) {
   b.rigid->setCcdSweptSphereRadius(static_cast<btScalar>(0.2 * shape.bounding_radius));
   world.addRigidBody(b.rigid.get(), kGroupObject, kGroupObject | kGroupBin | kGroupGripper);
   b.last_X_WO = X_WO(b);
+  at_rest = false;
 }
 
 int World::Impl::add(int model, const Pose& X_WO_in) {
@@ -289,6 +291,21 @@ void World::Impl::remove(int id) {
   Body& b = bodies[static_cast<std::size_t>(id)];
   if (!b.rigid) return;
   b.last_X_WO = X_WO(b);
+  if (at_rest) {
+    // What it touched (within 2 mm, as the support graph) may move once it is gone; the rest of
+    // the settled pile only if those bodies reach it (the settle thaws them then).
+    for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+      const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
+      const btCollisionObject* other = manifold.getBody0() == b.rigid.get() ? manifold.getBody1() : manifold.getBody1() == b.rigid.get() ? manifold.getBody0() : nullptr;
+      if (other == nullptr || other->getUserIndex2() != kKindObject) continue;
+      for (int c = 0; c < manifold.getNumContacts(); ++c) {
+        if (manifold.getContactPoint(c).getDistance() < 0.002f) {
+          disturbed.push_back(other->getUserIndex());
+          break;
+        }
+      }
+    }
+  }
   thaw(b);
   world.removeRigidBody(b.rigid.get());
   b.rigid.reset();
@@ -454,9 +471,53 @@ void World::Impl::thaw_threatened() {
   for (int id : wake) thaw(bodies[static_cast<std::size_t>(id)]);
 }
 
+std::vector<int> World::Impl::dependents(std::vector<int> seeds) const {
+  std::vector<char> dependent(bodies.size(), 0);
+  for (int id : seeds) dependent[static_cast<std::size_t>(id)] = bodies[static_cast<std::size_t>(id)].rigid ? 1 : 0;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+      const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
+      const btCollisionObject* a = manifold.getBody0();
+      const btCollisionObject* b = manifold.getBody1();
+      if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
+      const auto ia = static_cast<std::size_t>(a->getUserIndex()), ib = static_cast<std::size_t>(b->getUserIndex());
+      if (dependent[ia] == dependent[ib]) continue;
+      const int dir = support_direction(manifold, 0.002f);
+      if (dir == 0) {
+        // Touching side by side (leaning, wedged) or not within 2 mm: only a touch counts.
+        bool touch = false;
+        for (int c = 0; c < manifold.getNumContacts() && !touch; ++c) touch = manifold.getContactPoint(c).getDistance() < 0.002f;
+        if (!touch) continue;
+      } else if ((dir > 0) == (dependent[ia] != 0)) {
+        continue;  // the moving one rests on the other: lighter, the other stays put
+      }
+      dependent[ia] = dependent[ib] = 1;
+      changed = true;
+    }
+  }
+  std::vector<int> out;
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    if (dependent[i]) out.push_back(static_cast<int>(i));
+  }
+  return out;
+}
+
+bool World::Impl::all_inactive() const {
+  return std::all_of(bodies.begin(), bodies.end(), [](const Body& b) { return !b.rigid || b.frozen || !b.rigid->isActive(); });
+}
+
 SettleReport World::Impl::settle() {
   SettleReport report;
+  const bool resume = at_rest;
+  at_rest = false;
   activate_all();
+  if (resume) {
+    // The pile was settled and only lost bodies: what did not depend on them is at rest as the
+    // window test would find it, so it starts frozen (thawed as usual if something reaches it).
+    freeze_quiet(dependents(disturbed));
+  }
+  disturbed.clear();
   const DropParams& d = scene.drop;
   const int max_steps = static_cast<int>(std::ceil(d.max_time / d.time_step));
   const int window_steps = std::max(1, static_cast<int>(std::ceil(d.settle_window / d.time_step)));
@@ -495,6 +556,12 @@ SettleReport World::Impl::settle() {
   std::vector<int> movers;  ///< ids that moved over the window at the last check
   bool checked = false;
   while (report.steps < max_steps) {
+    // Every body frozen or asleep: no step can move one, so the window test would pass as soon as
+    // the window slides past the last motion, on these very poses.
+    if (all_inactive()) {
+      report.settled = true;
+      break;
+    }
     thaw_threatened();
     step();
     ++report.steps;
@@ -555,6 +622,7 @@ SettleReport World::Impl::settle() {
   report.settle_time = report.steps * d.time_step;
   std::sort(report.left_bin.begin(), report.left_bin.end());
   for (auto& b : bodies) b.last_X_WO = X_WO(b);
+  at_rest = report.settled;
   return report;
 }
 

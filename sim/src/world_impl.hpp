@@ -59,6 +59,11 @@ struct World::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> bin_shapes;
   std::vector<std::unique_ptr<btCollisionObject>> bin_objects;
   std::vector<Body> bodies;  ///< index = object id
+  /// The last settle() settled and since then bodies were only removed (no step, push or spawn):
+  /// the next settle needs to simulate only the bodies those removals can move.
+  bool at_rest = false;
+  /// Ids of bodies that touched a body removed while at_rest (unsorted, may repeat).
+  std::vector<int> disturbed;
 
   void step();
   /// Adds a body for object `id` (bodies[id] must exist) at X_WO.
@@ -84,6 +89,11 @@ struct World::Impl {
   /// Thaws frozen bodies that a fast body may reach in the next step (before it hits them: a
   /// fixed body would take the whole impact and the one hit would not move).
   void thaw_threatened();
+  /// Bodies a removal can move: `seeds` and, repeatedly, every body touching one of them that it
+  /// does not simply rest on (resting on it or leaning on it). Sorted ids.
+  [[nodiscard]] std::vector<int> dependents(std::vector<int> seeds) const;
+  /// No body can move without an outside cause: each is frozen or asleep in Bullet.
+  [[nodiscard]] bool all_inactive() const;
   SettleReport settle();
   /// Highest point of any body's AABB (the bin floor when empty).
   [[nodiscard]] double pile_top() const;
