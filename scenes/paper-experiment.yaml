@@ -10,10 +10,12 @@
 # object 1 then passes through the possible box on object 3 (rejected under detected+possible;
 # under detected only the fingers hit object 3), and object 2 is picked.
 # The layout was found by a seeded random search over drop poses of this kind (object 3 flat,
-# object 1 dropped onto its edge, object 2 beside); the result holds at 7 of the sensor seeds 1-8
-# (at seed 5 no possible box lies on object 1's grasp path, and object 1 is picked).
+# object 1 dropped onto its edge, object 2 beside). With the 2×2-binned feature extraction the
+# result holds at 7 of the sensor seeds 1-8: at seed 1 object 3 gives more low peaks, and a possible
+# box on it also lies on object 2's grasp, so no pick is safe. The scene uses seed 2, the first
+# seed at which it holds.
 name: paper-experiment
-seed: 1
+seed: 2
 objects:
   - model: ../models/casting/casting.yaml
     count: 3
