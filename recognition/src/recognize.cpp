@@ -140,7 +140,11 @@ constexpr double kMinLowMeasuredInliers = 0.6;  // of the measured samples, when
 constexpr double kMinLowFacingInliers = 0.2;
 constexpr double kFaceNudge = 0.001;            // m: fine shifts of a face pose at verification (then halved)
 constexpr double kMaxFaceNudgeThrough = 2.0;    // of the see-through bound: only near misses are settled
-constexpr double kFaceMinFill = 0.8;        // a single face seen whole: each rectangle side at least this of the model's
+// A single face seen whole: each rectangle side at least this of the model's. Faces seen whole
+// measure 0.97-1.0 a side on the §7 layout; at 0.8 and 0.85 a smaller face also passed for a larger
+// one of like shape (the block's two ends and its two long sides differ by 10-20 % a side), and such
+// poses, half-turned, were false detections on 2 of 20 paper seeds (bench/recognition/heap_recall.py).
+constexpr double kFaceMinFill = 0.9;
 constexpr double kFaceSlack = 0.004;        // m a scene rectangle side may exceed the model's
 constexpr double kMinFaceShare = 0.3;       // of the largest face's area: faces large enough to pose from alone
 constexpr double kFaceMargin = 8.0;         // fine depth score the best turn of a face must lead the others by
