@@ -5,6 +5,7 @@
 #include "binpick/recognition/recognize.hpp"
 
 #include "test_features_raycast.hpp"
+#include "test_l_blocks_scene.hpp"
 #include "test_recognize_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -31,22 +32,11 @@ TEST(RecognizeWithDepth, ObjectsShowingOnlyAnIgnoredFaceAreDetected) {
   model.planes[6].ignore = true;  // front (L)
   model.planes[7].ignore = true;  // back (L)
   const std::vector<ObjectModel> models{model};
-  test::RaycastScene scene;
-  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
-  std::vector<GroundTruthObject> gt;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Matrix3d R = testing::rot(Eigen::Vector3d::UnitZ(), 0.4 + 1.3 * i) * testing::rot(Eigen::Vector3d::UnitX(), M_PI / 2);
-    const Eigen::Vector3d c(-0.15 + 0.3 * (i % 2), -0.1 + 0.2 * (i / 2), 0.97);
-    const Pose X_CO = testing::make_pose(R, c);
-    scene.boxes.push_back({R, X_CO * Eigen::Vector3d(-0.03, 0, 0.005), Eigen::Vector3d(0.02, 0.03, 0.025)});
-    scene.boxes.push_back({R, X_CO * Eigen::Vector3d(0.02, 0, -0.01), Eigen::Vector3d(0.03, 0.03, 0.01)});
-    gt.push_back({i, 0, X_CO, 1.0});
-  }
+  const testing::LBlocksOnSide blocks = testing::l_blocks_on_side();
   Camera camera;
-  const DepthImage depth = test::render(scene, camera.intrinsics);
+  const DepthImage depth = test::render(blocks.scene, camera.intrinsics);
   const RecognitionResult r = recognize(models, depth, camera, RecognitionParams{});
-  const EvaluationResult e = evaluate(models, r, gt);
-  std::printf("ignored L faces: detected %d correct %d false %d\n", r.stats.detected, e.correct, e.false_detections);
+  const EvaluationResult e = evaluate(models, r, blocks.truth);
   EXPECT_GE(e.correct, 3);
   EXPECT_EQ(e.false_detections, 0);
 }
