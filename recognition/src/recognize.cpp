@@ -11,6 +11,7 @@
 #include "binpick/recognition/positions.hpp"
 #include "binpick/recognition/possible.hpp"
 #include "binpick/recognition/refine.hpp"
+#include "binpick/recognition/rivals.hpp"
 #include "binpick/recognition/search_samples.hpp"
 #include "binpick/recognition/verify.hpp"
 #include "recognize_detail.hpp"
@@ -61,6 +62,7 @@ struct Hypothesis {
   int support = 0;
   Explanation explained;
   double score = 0.0;  // depth samples the image confirms minus weighted contradictions (0 without an image)
+  double rival_score = 0.0;  // twin_score() at verification: what decides between rival poses of one object
   std::vector<SceneRef> features;  // distinct scene features of the supporting votes
   std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
   bool low = false;  // from a low peak: a detection only when the image confirms it strictly
@@ -155,6 +157,7 @@ constexpr double kTwinMargin = 5.0;  // coarse depth score a half-turned twin mu
 constexpr double kLineStep = 0.006;            // m between positions tried along a free line
 constexpr int kMaxLineSteps = 24;
 constexpr int kClaimCell = 5;                  // px: about the sample spacing at the working distance
+constexpr double kRivalOverlap = 0.5;          // of the smaller pose's confirmed cells, shared with a rival
 
 constexpr double kReferenceSpacing = 0.0015;  // m: dense samples the near-symmetry test compares against
 constexpr double kSymmetryTolerance = 0.0025;  // m: a flipped sample this close to the surface is unchanged
@@ -719,6 +722,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
         continue;
       }
       h.score = depth_score(s);
+      h.rival_score = twin_score(s);
       kept.push_back(std::move(h));
     }
     detected = std::move(kept);
@@ -746,6 +750,36 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     return (px / depth->width) / kClaimCell * claim_cols + (px % depth->width) / kClaimCell;
   };
   if (use_depth) claimed.assign(static_cast<std::size_t>(claim_cols) * (depth->height / kClaimCell + 1), 0);
+  // A single-face pose and a rival turned otherwise that confirm mostly the same cells explain one
+  // object; the order above counts confirmed samples only, so a block's half-turned twin posed from
+  // another of its faces could win on them while hiding much of its surface behind the seen one
+  // (§7 seed 3: the twin confirmed 121 samples and hid 66, the true pose 118 and 3). The rival
+  // that explains the seen surface better stays.
+  if (use_depth) {
+    std::vector<RivalPose> rivals(detected.size());
+    for (std::size_t i = 0; i < detected.size(); ++i) {
+      const Hypothesis& h = detected[i];
+      RivalPose& r = rivals[i];
+      r.model = h.model;
+      r.R_CO = h.X_CO.linear();
+      r.single_face = h.face_plane >= 0;
+      r.score = h.rival_score;
+      for (const auto px : support_of(h, true).inlier_pixels) r.cells.push_back(claim_cell(px));
+      std::sort(r.cells.begin(), r.cells.end());
+      r.cells.erase(std::unique(r.cells.begin(), r.cells.end()), r.cells.end());
+    }
+    RivalParams rp;
+    rp.min_angle = 2.0 * params.hough_bin;
+    rp.min_overlap = kRivalOverlap;
+    rp.min_shared = kMinInliers;
+    rp.margin = kFaceMargin;
+    const std::vector<char> beaten = beaten_rivals(rivals, models, rp);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < detected.size(); ++i)
+      if (!beaten[i]) detected[kept++] = std::move(detected[i]);
+    st.suppressed += static_cast<int>(detected.size() - kept);
+    detected.resize(kept);
+  }
   for (auto& h : detected) {
     const ObjectModel& model = models[h.model];
     bool duplicate = false;
