@@ -38,6 +38,10 @@ constexpr btScalar kAngularDamping = 0.1f;
 /// A part within 0.2 mm of a box or cylinder is simulated as one: a fifth of the collision margin,
 /// far below what the range finder or the grasp tolerances resolve.
 constexpr double kPrimitiveTolerance = 0.0002;
+/// The check of bodies frozen in a settle: steps thawed (33 ms at 240 Hz; a body falling freely is
+/// at 0.3 m/s by then) and the speed at its extremity (m/s) above which it was not at rest.
+constexpr int kConfirmSteps = 8;
+constexpr double kConfirmSpeed = 0.05;
 
 std::string scene_label(const Scene& scene) { return scene.source.empty() ? std::string("scene '") + scene.name + "'" : scene.source.string(); }
 
@@ -391,7 +395,7 @@ int support_direction(const btPersistentManifold& manifold, btScalar touch = 0.0
 
 }  // namespace
 
-void World::Impl::freeze_quiet(const std::vector<int>& movers) {
+std::vector<int> World::Impl::freeze_quiet(const std::vector<int>& movers) {
   // Candidates: quiet bodies. A body resting on one that stays dynamic is no candidate (thaw_disturbed
   // would thaw it at once), which can remove the bodies resting on it in turn: repeat to the end.
   std::vector<char> candidate(bodies.size(), 0);
@@ -416,9 +420,14 @@ void World::Impl::freeze_quiet(const std::vector<int>& movers) {
       }
     }
   }
+  std::vector<int> frozen_now;
   for (auto& b : bodies) {
-    if (candidate[static_cast<std::size_t>(b.id)]) freeze(b);
+    if (candidate[static_cast<std::size_t>(b.id)]) {
+      freeze(b);
+      frozen_now.push_back(b.id);
+    }
   }
+  return frozen_now;
 }
 
 void World::Impl::thaw_disturbed() {
@@ -555,10 +564,44 @@ SettleReport World::Impl::settle() {
   int since_checkpoint = 0;
   std::vector<int> movers;  ///< ids that moved over the window at the last check
   bool checked = false;
+  // Freezing holds a quiet body where it is, and one frozen while it only began to tip or slide
+  // (slower than the thresholds over a window) would stay there unsupported (a drop of 20 castings,
+  // seed 3: thawed after the settle, five bodies then moved 3-20 mm). Before the pile counts as
+  // settled, the bodies frozen in this settle are thawed for a few steps; one that then speeds up
+  // was held by the freezing alone, and the settle goes on.
+  std::vector<char> frozen_here(bodies.size(), 0);
+  const auto confirmed = [&] {
+    std::vector<int> probe;
+    for (auto& b : bodies)
+      if (b.rigid && b.frozen && frozen_here[static_cast<std::size_t>(b.id)]) probe.push_back(b.id);
+    if (probe.empty()) return true;
+    for (int id : probe) thaw(bodies[static_cast<std::size_t>(id)]);
+    for (int k = 0; k < kConfirmSteps && report.steps < max_steps; ++k) {
+      step();
+      ++report.steps;
+    }
+    std::fill(frozen_here.begin(), frozen_here.end(), 0);
+    for (const auto& b : bodies) {
+      if (!b.rigid) continue;
+      const btRigidBody& r = *b.rigid;
+      const double speed = r.getLinearVelocity().length() + r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius;
+      if (speed > kConfirmSpeed) return false;
+    }
+    return true;
+  };
+  const auto restart_window = [&] {
+    history.assign(1, poses());
+    since_checkpoint = 0;
+    checked = false;
+  };
   while (report.steps < max_steps) {
     // Every body frozen or asleep: no step can move one, so the window test would pass as soon as
     // the window slides past the last motion, on these very poses.
     if (all_inactive()) {
+      if (!confirmed()) {
+        restart_window();
+        continue;
+      }
       report.settled = true;
       break;
     }
@@ -596,13 +639,17 @@ SettleReport World::Impl::settle() {
       spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the last window, deepest contact {:.2f} mm", time, moving, 1000.0 * depth);
     }
     if (movers.empty()) {
+      if (!confirmed()) {
+        restart_window();
+        continue;
+      }
       report.settled = true;
       break;
     }
     // Per-body sleep: Bullet sleeps whole islands, and a pile is one island as long as any body
     // on it still rocks, so every pair of the quiet pile was computed for the whole tail of the
     // settle (most of its time); frozen bodies split the island and drop those pairs.
-    freeze_quiet(movers);
+    for (int id : freeze_quiet(movers)) frozen_here[static_cast<std::size_t>(id)] = 1;
     history.pop_front();
   }
   thaw_all();

@@ -83,7 +83,8 @@ struct World::Impl {
   void thaw_all();
   /// Freezes every body that was quiet over the last window (not in `movers`, sorted) and rests
   /// only on the bin and on frozen or freezing bodies.
-  void freeze_quiet(const std::vector<int>& movers);
+  /// Returns the ids it froze.
+  std::vector<int> freeze_quiet(const std::vector<int>& movers);
   /// Thaws frozen bodies that a moving body now supports or pushes harder than it weighs.
   void thaw_disturbed();
   /// Thaws frozen bodies that a fast body may reach in the next step (before it hits them: a
