@@ -70,6 +70,7 @@ std::vector<NearSymmetry> near_symmetries(const ObjectModel& model, const Surfac
           ns.distinct.n_O.push_back(samples.n_O[i]);
         }
       }
+      group_samples(ns.distinct);
       ns.symmetric_fraction = 1.0 - static_cast<double>(ns.distinct.p_O.size()) / samples.p_O.size();
       if (ns.symmetric_fraction >= min_fraction && !ns.distinct.p_O.empty()) out.push_back(std::move(ns));
     }

@@ -23,6 +23,7 @@ SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, c
       out.n_O.push_back(all.n_O[i]);
     }
   }
+  group_samples(out);  // the kept samples of a face stay consecutive: the group skip still applies
   return out;
 }
 

@@ -4,6 +4,7 @@
 #include "binpick/core/error.hpp"
 #include "verify_detail.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -99,7 +100,66 @@ SurfaceSamples sample_surface(const ObjectModel& model, double spacing) {
       s.n_O.push_back(n);
     }
   }
-  return s;
+  // Like normals next to each other (the mesh's triangles come in no order): samples of one face,
+  // or of a few facets of a curved one, then form the runs group_samples() bounds. The order of
+  // the samples changes no count of depth_support(), only that of its inlier pixels.
+  const auto cell = [](double x, double size) { return static_cast<std::int64_t>(std::floor(x / size)) + (1 << 15); };
+  std::vector<std::pair<std::int64_t, std::uint32_t>> order(s.p_O.size());
+  for (std::size_t i = 0; i < s.p_O.size(); ++i) {
+    const Eigen::Vector3d& n = s.n_O[i];
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int face = 2 * axis + (n[axis] < 0.0 ? 1 : 0);
+    const double a = n[(axis + 1) % 3] / std::abs(n[axis]), b = n[(axis + 2) % 3] / std::abs(n[axis]);
+    const Eigen::Vector3d& p = s.p_O[i];
+    constexpr double kNormalCell = 0.2, kPlaceCell = 0.03;
+    std::int64_t key = face;
+    key = (key << 4) | (cell(a, kNormalCell) & 15);
+    key = (key << 4) | (cell(b, kNormalCell) & 15);
+    for (int k = 0; k < 3; ++k) key = (key << 10) | (cell(p[k], kPlaceCell) & 1023);
+    order[i] = {key, static_cast<std::uint32_t>(i)};
+  }
+  std::stable_sort(order.begin(), order.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  SurfaceSamples sorted;
+  sorted.spacing = s.spacing;
+  sorted.p_O.reserve(s.p_O.size());
+  sorted.n_O.reserve(s.p_O.size());
+  for (const auto& [key, i] : order) {
+    sorted.p_O.push_back(s.p_O[i]);
+    sorted.n_O.push_back(s.n_O[i]);
+  }
+  group_samples(sorted);
+  return sorted;
+}
+
+void group_samples(SurfaceSamples& s) {
+  s.groups.clear();
+  const std::size_t count = s.p_O.size();
+  constexpr std::size_t kMaxGroup = 64;
+  constexpr double kMinCos = 0.969;  // about 0.25 rad
+  constexpr double kMaxReach = 0.04;  // m
+  for (std::size_t b = 0; b < count;) {
+    std::size_t e = b + 1;
+    while (e < count && e - b < kMaxGroup && s.n_O[e].dot(s.n_O[b]) >= kMinCos && (s.p_O[e] - s.p_O[b]).norm() <= kMaxReach) ++e;
+    SampleGroup g;
+    g.begin = static_cast<std::uint32_t>(b);
+    g.end = static_cast<std::uint32_t>(e);
+    Eigen::Vector3d lo = s.p_O[b], hi = s.p_O[b], n = Eigen::Vector3d::Zero();
+    for (std::size_t i = b; i < e; ++i) {
+      lo = lo.cwiseMin(s.p_O[i]);
+      hi = hi.cwiseMax(s.p_O[i]);
+      n += s.n_O[i];
+    }
+    g.centre_O = 0.5 * (lo + hi);
+    g.centre_norm = g.centre_O.norm();
+    g.normal_O = n.norm() > 1e-12 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d(s.n_O[b].normalized());
+    for (std::size_t i = b; i < e; ++i) {
+      g.radius = std::max(g.radius, (s.p_O[i] - g.centre_O).norm());
+      g.cone = std::max(g.cone, (s.n_O[i] - g.normal_O).norm());
+    }
+    s.groups.push_back(g);
+    b = e;
+  }
 }
 
 DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, const DepthImage& depth,
@@ -129,32 +189,57 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
     out[kept] = {u, v, z};
     kept += inside;
   };
-  std::size_t i = 0;
-  for (; i + 1 < count; i += 2) {
-    const detail::PosedPair q = detail::pose_pair(R, t, samples.p_O[i], samples.p_O[i + 1], samples.n_O[i], samples.n_O[i + 1]);
-    const Eigen::Array2d uf = K.fx * q.x / q.z + K.cx, vf = K.fy * q.y / q.z + K.cy;
-    keep(uf[0], vf[0], q.z[0], q.facing_dot[0]);
-    keep(uf[1], vf[1], q.z[1], q.facing_dot[1]);
-  }
-  if (i < count) {
-    const Eigen::Vector3d p = R * samples.p_O[i] + t;
-    keep(K.fx * p.x() / p.z() + K.cx, K.fy * p.y() / p.z() + K.cy, p.z(), (R * samples.n_O[i]).dot(p));
-  }
+  const auto project = [&](std::size_t begin, std::size_t end) {
+    std::size_t i = begin;
+    for (; i + 1 < end; i += 2) {
+      const detail::PosedPair q = detail::pose_pair(R, t, samples.p_O[i], samples.p_O[i + 1], samples.n_O[i], samples.n_O[i + 1]);
+      const Eigen::Array2d uf = K.fx * q.x / q.z + K.cx, vf = K.fy * q.y / q.z + K.cy;
+      keep(uf[0], vf[0], q.z[0], q.facing_dot[0]);
+      keep(uf[1], vf[1], q.z[1], q.facing_dot[1]);
+    }
+    if (i < end) {
+      const Eigen::Vector3d p = R * samples.p_O[i] + t;
+      keep(K.fx * p.x() / p.z() + K.cx, K.fy * p.y() / p.z() + K.cy, p.z(), (R * samples.n_O[i]).dot(p));
+    }
+  };
   const float* image = depth.depth.data();
   int measured = 0, inliers = 0;
-  for (std::size_t k = 0; k < kept; ++k) {
-    const int pixel = out[k].v * depth.width + out[k].u;
-    const float z = image[pixel];
-    const double dz = static_cast<double>(z) - out[k].z;
-    const bool finite = std::isfinite(z);
-    const bool inlier = std::abs(dz) <= inlier_tol;  // false for NaN
-    measured += finite;
-    inliers += inlier;
-    if (inlier && keep_pixels) d.inlier_pixels.push_back(pixel);
-    if (finite && !inlier && dz > through_margin &&
-        farther_around(depth, out[k].u, out[k].v, out[k].z + through_margin))
-      ++d.through;
+  // Reads the depths of the kept samples [from, kept).
+  const auto evaluate = [&](std::size_t from) {
+    for (std::size_t k = from; k < kept; ++k) {
+      const int pixel = out[k].v * depth.width + out[k].u;
+      const float z = image[pixel];
+      const double dz = static_cast<double>(z) - out[k].z;
+      const bool finite = std::isfinite(z);
+      const bool inlier = std::abs(dz) <= inlier_tol;  // false for NaN
+      measured += finite;
+      inliers += inlier;
+      if (inlier && keep_pixels) d.inlier_pixels.push_back(pixel);
+      if (finite && !inlier && dz > through_margin &&
+          farther_around(depth, out[k].u, out[k].v, out[k].z + through_margin))
+        ++d.through;
+    }
+  };
+  // A sample faces away when (R n)·(R p + t) = n·(p - o) >= 0, o the camera's centre in the object
+  // frame. Over a group, n·(p - o) >= n_c·(c - o) - radius - cone·(|c - o| + radius); where that is
+  // clearly positive (a margin far above the rounding of the per-sample dot), every sample of the
+  // group would fail the facing test: about half the samples of a pose are skipped so.
+  // |c - o| <= |c| + |o| stands in for the distance (a larger one only skips less), so no square
+  // root per group.
+  const Eigen::Vector3d o = -(R.transpose() * t);
+  const double o_norm = o.norm();
+  const auto faces_away = [&](const SampleGroup& g) {
+    const double wn = g.centre_norm + o_norm;
+    return g.normal_O.dot(g.centre_O - o) - g.radius - g.cone * (wn + g.radius) > 1e-9 * (1.0 + wn);
+  };
+  const bool grouped = !samples.groups.empty() && samples.groups.back().end == count;  // else none, or stale
+  if (!grouped) {
+    project(0, count);
+  } else {
+    for (const SampleGroup& g : samples.groups)
+      if (!faces_away(g)) project(g.begin, g.end);
   }
+  evaluate(0);
   d.facing = static_cast<int>(kept);
   d.measured = measured;
   d.inliers = inliers;

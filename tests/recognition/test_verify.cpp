@@ -4,10 +4,12 @@
 #include "binpick/recognition/verify.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/model_io.hpp"
 #include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
 
 #include "../../recognition/src/verify_detail.hpp"
+#include "test_paths.hpp"
 #include "test_features_raycast.hpp"
 #include "test_recognize_fixtures.hpp"
 
@@ -15,6 +17,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 
 namespace binpick::recognition {
@@ -153,6 +156,43 @@ TEST(DepthSupport, MatchesThePlainFormOnRandomPosesHolesAndImageBorders) {
   }
   EXPECT_GT(through, 10);  // the poses exercised every branch
   EXPECT_GT(partial, 10);
+}
+
+// The group skip (SurfaceSamples::groups) on a mesh with curved faces of many facets, whose groups
+// span several normals: every field and pixel as without groups and as the plain form, on poses
+// all round (each group faces the camera, faces away, or straddles the limit at some of them).
+TEST(DepthSupport, GroupSkipMatchesAllSamplesOnTheCastingsFacets) {
+  const ObjectModel casting = load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models" / "casting" / "casting.yaml");
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  scene.boxes.push_back({Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.0, 0.0, 0.97), Eigen::Vector3d(0.04, 0.03, 0.02)});
+  const CameraIntrinsics K;
+  const DepthImage depth = test::render(scene, K);
+  for (const double spacing : {0.004, 0.008}) {
+    const SurfaceSamples grouped = sample_surface(casting, spacing);
+    ASSERT_FALSE(grouped.groups.empty());
+    EXPECT_LT(grouped.groups.size(), grouped.p_O.size() / 2);  // runs, not single samples
+    SurfaceSamples plain = grouped;
+    plain.groups.clear();
+    Rng rng(23);
+    int skipped_some = 0;
+    for (int trial = 0; trial < 400; ++trial) {
+      const Eigen::Vector3d c(0.3 * (uniform01(rng) - 0.5), 0.3 * (uniform01(rng) - 0.5), 0.9 + 0.1 * uniform01(rng));
+      const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+      const Pose X = testing::make_pose(testing::rot(axis, M_PI * uniform01(rng)), c);
+      const DepthSupport want = reference_support(plain, X, depth, K, 0.004, 0.005);
+      const DepthSupport all = depth_support(plain, X, depth, K, 0.004, 0.005, true);
+      const DepthSupport got = depth_support(grouped, X, depth, K, 0.004, 0.005, true);
+      EXPECT_EQ(got.facing, want.facing);
+      EXPECT_EQ(got.measured, want.measured);
+      EXPECT_EQ(got.inliers, want.inliers);
+      EXPECT_EQ(got.through, want.through);
+      EXPECT_EQ(got.inlier_pixels, want.inlier_pixels);
+      EXPECT_EQ(all.inlier_pixels, want.inlier_pixels);
+      skipped_some += want.facing < static_cast<int>(plain.p_O.size()) * 3 / 4;
+    }
+    EXPECT_GT(skipped_some, 300);  // most poses leave many samples facing away
+  }
 }
 
 TEST(RecognizeWithDepth, OneDetectionPerObjectAndNoneContradicted) {

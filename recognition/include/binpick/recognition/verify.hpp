@@ -14,13 +14,31 @@
 
 namespace binpick::recognition {
 
+/// A run of consecutive samples [begin, end) with like normals, bounded for a facing test of the
+/// whole run: every point within `radius` of `centre_O`, every normal within `cone` (chord length)
+/// of the unit `normal_O`.
+struct SampleGroup {
+  std::uint32_t begin = 0, end = 0;
+  Eigen::Vector3d centre_O = Eigen::Vector3d::Zero();
+  Eigen::Vector3d normal_O = Eigen::Vector3d::UnitZ();
+  double radius = 0.0, cone = 0.0;
+  double centre_norm = 0.0;  ///< |centre_O|
+};
+
 /// Points spread over a model's mesh at about `spacing` m apart (a count per triangle proportional
-/// to its area, so the score measures surface, not triangulation), with their outward normals.
+/// to its area, so the score measures surface, not triangulation), with their outward normals,
+/// ordered by normal direction and then place (sample_surface()). `groups`, when not empty, cover the samples in order (group_samples()); depth_support() then
+/// skips a run that provably faces away from the camera as a whole, with the same result.
 struct SurfaceSamples {
   std::vector<Eigen::Vector3d> p_O;
   std::vector<Eigen::Vector3d> n_O;
   double spacing = 0.0;
+  std::vector<SampleGroup> groups;
 };
+
+/// Fills s.groups: runs of at most 64 consecutive samples whose normals lie within about 0.25 rad
+/// of the run's first and points within 4 cm of it (a face or a few facets of a curved one).
+void group_samples(SurfaceSamples& s);
 
 /// Throws InputError unless spacing > 0. A model without a mesh gives its boundary box's faces.
 SurfaceSamples sample_surface(const ObjectModel& model, double spacing);
