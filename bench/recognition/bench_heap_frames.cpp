@@ -11,6 +11,7 @@
 #include "binpick/recognition/features.hpp"
 #include "binpick/recognition/recognize.hpp"
 #include "heap_frames.hpp"
+#include "../../recognition/src/recognize_detail.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -110,7 +111,46 @@ void BM_RecognizeHeapFrames(benchmark::State& state) {
   state.counters["detected_per_frame"] = detected / static_cast<double>(n);
 }
 
+// The stages after feature extraction alone (votes to verification), on features extracted once per
+// frame: their medians without the features' time and noise, and a focused profile target.
+void BM_RecognizeAfterFeaturesHeapFrames(benchmark::State& state) {
+  const std::vector<Frame>& all = frames();
+  if (all.empty()) {
+    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+    return;
+  }
+  const std::filesystem::path root = BINPICK_SOURCE_DIR;
+  const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
+  const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
+  const std::size_t n = all.size();
+  std::vector<binpick::recognition::SceneFeatures> scene(n);
+  for (std::size_t k = 0; k < n; ++k) scene[k] = binpick::recognition::extract_features(all[k].depth, all[k].intrinsics, params);
+  std::vector<double> positions(n), refine(n), total(n);
+  double detected = 0.0;
+  std::size_t runs = 0;
+  for (auto _ : state) {
+    detected = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const auto r = binpick::recognition::detail::recognize_without_features(models, scene[k], all[k].camera, params, &all[k].depth);
+      benchmark::DoNotOptimize(r.detected.data());
+      positions[k] += r.stats.positions_ms + r.stats.possible_ms;
+      refine[k] += r.stats.refine_ms;
+      total[k] += r.stats.total_ms;
+      detected += static_cast<double>(r.detected.size());
+    }
+    ++runs;
+  }
+  for (auto* v : {&positions, &refine, &total})
+    for (double& x : *v) x /= static_cast<double>(runs);
+  state.counters["frames"] = static_cast<double>(n);
+  state.counters["positions_ms_med"] = median_of(positions);
+  state.counters["refine_verify_ms_med"] = median_of(refine);
+  state.counters["after_features_ms_med"] = median_of(total);
+  state.counters["detected_per_frame"] = detected / static_cast<double>(n);
+}
+
 }  // namespace
 
 BENCHMARK(BM_ExtractFeaturesHeapFrames)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RecognizeHeapFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RecognizeAfterFeaturesHeapFrames)->Unit(benchmark::kMillisecond);
