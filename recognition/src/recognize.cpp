@@ -96,17 +96,23 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
   const Eigen::Matrix3d R = X_CO.linear();
   double predicted = 0.0, seen = 0.0;
   std::vector<double> seen_per_face(model.planes.size(), 0.0);
+  // Per face and per call, not per scene plane (the same values: explain() runs for every
+  // hypothesis against every patch of the frame).
+  std::vector<Eigen::Vector3d> n_C(model.planes.size());
   for (std::size_t f = 0; f < model.planes.size(); ++f) {
     const auto& mp = model.planes[f];
+    n_C[f] = R * mp.normal_O;
     if (mp.ignore) continue;
-    if ((R * mp.normal_O).dot(X_CO * mp.centroid_O) < 0.0) predicted += mp.area;
+    if (n_C[f].dot(X_CO * mp.centroid_O) < 0.0) predicted += mp.area;
   }
   const double cos_tol = std::cos(p.pair_angle_tol);
+  const Pose X_OC = X_CO.inverse();
   for (const auto& sp : scene.planes) {
-    const Eigen::Vector3d c_O = X_CO.inverse() * sp.rect_center_C;
+    const Eigen::Vector3d c_O = X_OC * sp.rect_center_C;
+    const Eigen::Vector3d n_s = sp.normal_C.normalized();
     for (std::size_t f = 0; f < model.planes.size(); ++f) {
       const auto& mp = model.planes[f];
-      if (mp.ignore || (R * mp.normal_O).dot(sp.normal_C.normalized()) < cos_tol) continue;
+      if (mp.ignore || n_C[f].dot(n_s) < cos_tol) continue;
       if (std::abs(mp.normal_O.dot(c_O) - mp.offset) > p.conflict_tolerance) continue;
       const Eigen::Vector3d q = c_O - mp.rect_center_O;
       if (std::abs(q.dot(mp.rect_axis_u_O)) > mp.rect_half_u + slack || std::abs(q.dot(mp.rect_axis_v_O)) > mp.rect_half_v + slack)
@@ -402,14 +408,15 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     h.X_CO = turn_face(h.X_CO, sp, best_a);
     return best;
   };
-  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples) -> double {  // fine score
+  // `start` is the coarse score of h as it comes: find_face_turn() returned it, on the same samples.
+  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double start) -> double {  // fine score
     Hypothesis probe = h;
     auto score = [&](const Pose& X) {
       probe.X_CO = X;
       return twin_score(search_support(samples, probe));
     };
     const Pose X0 = h.X_CO;
-    double best_a = 0.0, best = score(X0);
+    double best_a = 0.0, best = start;
     for (double d = 0.5 * kFaceTurnStep; d >= 0.2 * kFaceTurnStep; d *= 0.5) {
       const double centre = best_a;
       for (const double a : {centre - d, centre + d}) {
@@ -576,7 +583,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
           const std::size_t lead = (n_turns == 2 && turned[1] > turned[0]) ? 1 : 0;
           for (std::size_t k = 0; k < n_turns; ++k) {
             Hypothesis& h = turns[k].second;
-            double score = k == lead ? settle_face(h, features.planes[pi], search[k]) : twin_score(support_of(h));
+            double score = k == lead ? settle_face(h, features.planes[pi], search[k], turned[k]) : twin_score(support_of(h));
             // A face seen whole with clean edges already gives the pose its rectangle fixes; the
             // coarse samples' turn and shift then only add their own noise (measured on the §7
             // layout: 5 of 6 blocks posed from one face scored better on fine samples untouched,

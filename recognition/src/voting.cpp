@@ -118,6 +118,11 @@ std::vector<Vote> match_pairs(const ObjectModel& model, int model_index, const S
       // Sign variants of the scene directions: planes are signed, cylinder axes are not.
       const int sa_max = a.ref.type == FeatureType::kCylinder ? 2 : 1;
       const int sb_max = b.ref.type == FeatureType::kCylinder ? 2 : 1;
+      // The scene angle of each sign variant, once per pair rather than once per model pair.
+      double scene_angle[2][2] = {};
+      for (int sa = 0; sa < sa_max; ++sa)
+        for (int sb = 0; sb < sb_max; ++sb)
+          scene_angle[sa][sb] = angle_between(sa ? Eigen::Vector3d(-a.dir) : a.dir, sb ? Eigen::Vector3d(-b.dir) : b.dir);
       for (const auto& mp : candidates) {
         if (mp.angle < kMinPairAngle || mp.angle > M_PI - kMinPairAngle) continue;
         if (!fit_table[i][fit_index(mp.first)] || !fit_table[j][fit_index(mp.second)]) continue;
@@ -126,7 +131,7 @@ std::vector<Vote> match_pairs(const ObjectModel& model, int model_index, const S
           for (int sb = 0; sb < sb_max; ++sb) {
             const Eigen::Vector3d a_C = sa ? Eigen::Vector3d(-a.dir) : a.dir;
             const Eigen::Vector3d b_C = sb ? Eigen::Vector3d(-b.dir) : b.dir;
-            if (std::abs(angle_between(a_C, b_C) - mp.angle) > tol) continue;
+            if (std::abs(scene_angle[sa][sb] - mp.angle) > tol) continue;
             Vote v;
             v.model = model_index;
             v.scene = {a.ref, b.ref};
