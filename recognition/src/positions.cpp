@@ -198,10 +198,22 @@ std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vect
       if (!used[i] && distance_to_line(lines[i], p, slack) <= radius) m.push_back(static_cast<int>(i));
     return m;
   };
+  // A candidate's support only falls as lines are taken, so its last count bounds it: one that
+  // cannot beat the best so far (more support, or as much and a better kind, as the full scan
+  // picks) is not counted again. The choice is the full scan's; the scan is O(lines³) otherwise.
+  std::vector<int> upper(cands.size(), std::numeric_limits<int>::max());
+  auto count_near = [&](const Eigen::Vector3d& p) {
+    int n = 0;
+    for (std::size_t i = 0; i < lines.size(); ++i)
+      if (!used[i] && distance_to_line(lines[i], p, slack) <= radius) ++n;
+    return n;
+  };
   while (true) {
     int best = -1, best_support = 0, best_kind = 0;
     for (std::size_t c = 0; c < cands.size(); ++c) {
-      const int s = static_cast<int>(members_near(cands[c].p).size());
+      if (upper[c] < best_support || (upper[c] == best_support && (best_support == 0 || cands[c].kind <= best_kind))) continue;
+      const int s = count_near(cands[c].p);
+      upper[c] = s;
       if (s > best_support || (s == best_support && s > 0 && cands[c].kind > best_kind)) {
         best = static_cast<int>(c);
         best_support = s;
