@@ -98,7 +98,9 @@ VoteLine vote_line(const Vote& vote, int vote_index, const Eigen::Matrix3d& R, c
     line.A.row(r) = rows.a[r].transpose();
     line.b[r] = rows.b[r];
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(line.A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  // At most 4 rows (two cylinders): on the stack, without the heap allocations of a dynamic SVD.
+  using SmallA = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 4, 3>;
+  Eigen::JacobiSVD<SmallA> svd(SmallA(line.A), Eigen::ComputeFullU | Eigen::ComputeFullV);
   const Eigen::VectorXd sv = svd.singularValues();
   constexpr double kRankTol = 0.05;
   int rank = 0;
