@@ -568,8 +568,10 @@ SettleReport World::Impl::settle() {
   // (slower than the thresholds over a window) would stay there unsupported (a drop of 20 castings,
   // seed 3: thawed after the settle, five bodies then moved 3-20 mm). Before the pile counts as
   // settled, the bodies frozen in this settle are thawed for a few steps; one that then speeds up
-  // was held by the freezing alone, and the settle goes on.
-  std::vector<char> frozen_here(bodies.size(), 0);
+  // was held by the freezing alone, and the settle goes on. A body is checked so once per settle:
+  // one rocking in place is fast at times without going anywhere (a casting on its cylinder, trial
+  // 14 of the gate: checked again and again, it held the settle to max_time).
+  std::vector<char> frozen_here(bodies.size(), 0), let_go(bodies.size(), 0);
   const auto confirmed = [&] {
     std::vector<int> probe;
     for (auto& b : bodies)
@@ -581,13 +583,18 @@ SettleReport World::Impl::settle() {
       ++report.steps;
     }
     std::fill(frozen_here.begin(), frozen_here.end(), 0);
+    bool quiet = true;
     for (const auto& b : bodies) {
-      if (!b.rigid) continue;
+      // Bodies that only rest on the thawed ones move too; one found fast before is not held back again.
+      if (!b.rigid || let_go[static_cast<std::size_t>(b.id)]) continue;
       const btRigidBody& r = *b.rigid;
       const double speed = r.getLinearVelocity().length() + r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius;
-      if (speed > kConfirmSpeed) return false;
+      if (speed > kConfirmSpeed) {
+        let_go[static_cast<std::size_t>(b.id)] = 1;
+        quiet = false;
+      }
     }
-    return true;
+    return quiet;
   };
   const auto restart_window = [&] {
     history.assign(1, poses());
@@ -649,7 +656,7 @@ SettleReport World::Impl::settle() {
     // Per-body sleep: Bullet sleeps whole islands, and a pile is one island as long as any body
     // on it still rocks, so every pair of the quiet pile was computed for the whole tail of the
     // settle (most of its time); frozen bodies split the island and drop those pairs.
-    for (int id : freeze_quiet(movers)) frozen_here[static_cast<std::size_t>(id)] = 1;
+    for (int id : freeze_quiet(movers)) frozen_here[static_cast<std::size_t>(id)] = !let_go[static_cast<std::size_t>(id)];
     history.pop_front();
   }
   thaw_all();
