@@ -52,50 +52,6 @@ CameraIntrinsics binned_intrinsics(const CameraIntrinsics& K) {
   return B;
 }
 
-// A cell's point is the mean of its valid pixels on the nearest surface (within one pixel's depth
-// jump of the nearest), so a cell across a silhouette takes the front object, never a point in
-// the gap between the two surfaces.
-void bin_cloud(const detail::Cloud& full, const CameraIntrinsics& K, detail::Cloud& out) {
-  const int W = full.width / 2, H = full.height / 2;
-  out.width = W;
-  out.height = H;
-  out.points.resize(static_cast<std::size_t>(W) * H);
-  out.normals.resize(static_cast<std::size_t>(W) * H);
-  const float ifx = static_cast<float>(1.0 / K.fx);
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  const std::size_t FW = static_cast<std::size_t>(full.width);
-  for (int v = 0; v < H; ++v) {
-    const Eigen::Vector3f* r0 = full.points.data() + static_cast<std::size_t>(2 * v) * FW;
-    const Eigen::Vector3f* r1 = r0 + FW;
-    for (int u = 0; u < W; ++u) {
-      const Eigen::Vector3f* q[4] = {r0 + 2 * u, r0 + 2 * u + 1, r1 + 2 * u, r1 + 2 * u + 1};
-      float zmin = std::numeric_limits<float>::infinity();
-      for (const Eigen::Vector3f* p : q)
-        if (p->z() < zmin) zmin = p->z();  // NaN compares false: holes never win
-      Eigen::Vector3f sum = Eigen::Vector3f::Zero(), nsum = Eigen::Vector3f::Zero();
-      int n = 0, nn = 0;
-      if (std::isfinite(zmin)) {
-        const float tol = detail::jump_tolerance(zmin, ifx, 1);
-        for (const Eigen::Vector3f* p : q)
-          if (p->z() - zmin < tol) {
-            sum += *p;
-            ++n;
-            const Eigen::Vector3f& nrm = full.normals[static_cast<std::size_t>(p - full.points.data())];
-            if (std::isfinite(nrm.z())) {
-              nsum += nrm;
-              ++nn;
-            }
-          }
-      }
-      const std::size_t c = static_cast<std::size_t>(v) * W + u;
-      out.points[c] = n > 0 ? Eigen::Vector3f(sum / static_cast<float>(n)) : Eigen::Vector3f(nan, nan, nan);
-      // A cell's normal: the mean of its pixels' normals, kept only when they agree (not across a crease).
-      const float len = nsum.norm();
-      out.normals[c] = nn > 0 && len > 0.9f * static_cast<float>(nn) ? Eigen::Vector3f(nsum / len) : Eigen::Vector3f(nan, nan, nan);
-    }
-  }
-}
-
 }  // namespace
 
 SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics,
@@ -133,8 +89,7 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
 
   // The binned pipeline: windows and pixel counts scaled to the cell size, metric tolerances kept.
   const CameraIntrinsics BK = binned_intrinsics(intrinsics);
-  detail::compute_normals(cloud, intrinsics, half_window);
-  bin_cloud(cloud, intrinsics, binned);
+  detail::compute_binned_normals(cloud, intrinsics, half_window, binned);
   const int binned_window = std::max(1, half_window / 2);
   out.normals_ms = ms_since(t0);
 
@@ -165,6 +120,22 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
   std::vector<double> ss(static_cast<std::size_t>(P + C), 0.0);
   std::vector<int> count(static_cast<std::size_t>(P + C), 0);
   out.region.assign(static_cast<std::size_t>(W) * H, -1);
+  // Sums of the current run of one id are kept in registers and written back when the id
+  // changes: `++count[id]` per pixel made every pixel wait for the previous one's store. The
+  // additions happen in the same order, so the sums are the same.
+  int run_id = -1, run_count = 0;
+  double run_ss = 0.0;
+  const auto switch_to = [&](int id) {
+    if (run_id >= 0) {
+      ss[run_id] = run_ss;
+      count[run_id] = run_count;
+    }
+    run_id = id;
+    if (id >= 0) {
+      run_ss = ss[id];
+      run_count = count[id];
+    }
+  };
   for (int v = 0; v < 2 * BH; ++v) {
     const int* crow = cells.data() + static_cast<std::size_t>(v / 2) * BW;
     int* row = out.region.data() + static_cast<std::size_t>(v) * W;
@@ -182,10 +153,12 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
       }
       if (!(std::abs(e) < tol)) continue;  // also a missing pixel (NaN)
       row[u] = id;
-      ss[id] += static_cast<double>(e) * e;
-      ++count[id];
+      if (id != run_id) switch_to(id);
+      run_ss += static_cast<double>(e) * e;
+      ++run_count;
     }
   }
+  switch_to(-1);
   for (int p = 0; p < P; ++p)
     if (count[p] > 0) out.planes[p].rms = std::sqrt(ss[p] / count[p]);
   for (int c = 0; c < C; ++c) {

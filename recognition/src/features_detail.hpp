@@ -86,6 +86,14 @@ bool fit_plane(const Moments& m, Eigen::Vector3d& normal, double& offset, Eigen:
 /// pixels, one-sided next to depth jumps, averaged over a (2·half_window+1)² box.
 void compute_normals(Cloud& cloud, const CameraIntrinsics& intrinsics, int half_window);
 
+/// The 2×2-binned cloud of `full` (whose points are set; its normals are not needed): a cell's
+/// point is the mean of its valid pixels on the nearest surface (within one pixel's depth jump of
+/// the nearest), so a cell across a silhouette takes the front object, never a point in the gap;
+/// its normal is the mean of those pixels' full-resolution normals (compute_normals()), kept only
+/// when they agree (not across a crease). The full-resolution normals are consumed two rows at a
+/// time and never stored.
+void compute_binned_normals(const Cloud& full, const CameraIntrinsics& intrinsics, int half_window, Cloud& binned);
+
 /// Throws InputError unless the image has the intrinsics' size and width·height values.
 void validate_depth_for_features(const DepthImage& depth, const CameraIntrinsics& intrinsics);
 

@@ -6,6 +6,10 @@
 #include "binpick/core/error.hpp"
 
 #include <limits>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <string>
 
 namespace binpick::recognition {
@@ -14,6 +18,14 @@ namespace detail {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+#if defined(__SSE2__)
+// (x, y, z, 0) of a point, reading exactly its three floats.
+inline __m128 load3(const Eigen::Vector3f& p) {
+  const __m128 xy = _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p.data()));
+  return _mm_movelh_ps(xy, _mm_load_ss(p.data() + 2));
+}
+#endif
 
 }  // namespace
 
@@ -38,11 +50,15 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
   }
 }
 
-void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
+namespace {
+
+// The normals of the organized cloud row by row: row_out(v) gives where row v's W normals go and
+// row_done(v) is called once they are there, so a consumer (the 2×2 binning) can use each row
+// while it is in cache instead of a full-image normal buffer.
+template <class RowOut, class RowDone>
+void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut&& row_out, RowDone&& row_done) {
   const int W = cloud.width, H = cloud.height;
-  const std::size_t n = static_cast<std::size_t>(W) * H;
-  cloud.normals.resize(n);
-  if (n == 0) return;
+  if (W <= 0 || H <= 0) return;
   const float ifx = static_cast<float>(1.0 / K.fx);
 
   // Separable box filter over per-pixel tangents, streamed row by row: each image row's tangents
@@ -71,6 +87,28 @@ void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
       const float tol = jump_tolerance(z, ifx, h);
       // Central difference to the neighbours `plus` and `minus` (null past the border), doubled
       // when only one side is usable; t = 3 tangent floats, valid = the count channel.
+#if defined(__SSE2__)
+      // One SIMD vector per tangent (x, y, z, 0): the same products and differences as the
+      // scalar form below, lane by lane. The du store's 4th lane lands on dv's first channel and
+      // the dv store's on the du count, both written afterwards.
+      const __m128 P = load3(p);
+      const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, bool& any) {
+        const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
+        const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
+        const __m128 a = okp ? load3(*plus) : P;
+        const __m128 b = okm ? load3(*minus) : P;
+        any = okp || okm;
+        const __m128 sc = _mm_set1_ps(okp && okm ? 1.0f : 2.0f);
+        return any ? _mm_mul_ps(sc, _mm_sub_ps(a, b)) : _mm_setzero_ps();
+      };
+      bool any_u = false, any_v = false;
+      const __m128 tu = tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, any_u);
+      const __m128 tv = tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, any_v);
+      _mm_storeu_ps(&L[u * C + 0], tu);
+      _mm_storeu_ps(&L[u * C + 3], tv);
+      L[u * C + 6] = any_u ? 1.0f : 0.0f;
+      L[u * C + 7] = any_v ? 1.0f : 0.0f;
+#else
       const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, float* t, float& valid) {
         const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
         const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
@@ -85,6 +123,7 @@ void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
       };
       tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, &L[u * C + 0], L[u * C + 6]);
       tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, &L[u * C + 3], L[u * C + 7]);
+#endif
     }
     // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
     float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
@@ -99,38 +138,110 @@ void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
         for (int k = 0; k < C; ++k) s[k] -= L[(u - h) * C + k];
     }
   };
-  const auto add_row = [&](int v, float sign) {
-    const float* row = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
-    float* a = acc.data();
-    for (std::size_t k = 0; k < C * Wc; ++k) a[k] += sign * row[k];
-  };
+  const auto ring_row = [&](int v) { return ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc; };
   for (int v = 0; v <= std::min(h, H - 1); ++v) {
     horizontal_row(v);
-    add_row(v, 1.0f);
+    const float* row = ring_row(v);
+    float* a = acc.data();
+    for (std::size_t k = 0; k < C * Wc; ++k) a[k] += row[k];
   }
   const float min_count = static_cast<float>((h + 1) * (h + 1));  // a quarter window or more
   const float* a = acc.data();
   for (int v = 0; v < H; ++v) {
+    const Eigen::Vector3f* prow = points + static_cast<std::size_t>(v) * Wc;
+    Eigen::Vector3f* nrow = row_out(v);
     for (int u = 0; u < W; ++u) {
-      const int i = v * W + u;
-      cloud.normals[i] = Eigen::Vector3f(kNaN, kNaN, kNaN);
-      if (!cloud.valid(i) || a[u * C + 6] < min_count || a[u * C + 7] < min_count) continue;
+      nrow[u] = Eigen::Vector3f(kNaN, kNaN, kNaN);
+      if (!std::isfinite(prow[u].z()) || a[u * C + 6] < min_count || a[u * C + 7] < min_count) continue;
       const Eigen::Vector3f du(a[u * C + 0], a[u * C + 1], a[u * C + 2]);
       const Eigen::Vector3f dv(a[u * C + 3], a[u * C + 4], a[u * C + 5]);
       Eigen::Vector3f nrm = du.cross(dv);
       const float len = nrm.norm();
       if (!(len > 1e-12f)) continue;
       nrm /= len;
-      if (nrm.dot(cloud.points[i]) > 0.0f) nrm = -nrm;
-      cloud.normals[i] = nrm;
+      if (nrm.dot(prow[u]) > 0.0f) nrm = -nrm;
+      nrow[u] = nrm;
     }
+    row_done(v);
+    // The row leaving the window and the one entering it in one pass over `acc`: (a - s) + e is
+    // what the separate subtract and add passes gave. Their ring slots differ (2h+1 rows apart in
+    // a ring of 2h+2), so `add` is filtered first.
     const int add = v + h + 1, sub = v - h;
-    if (sub >= 0) add_row(sub, -1.0f);  // before `add` overwrites its ring slot
-    if (add < H) {
-      horizontal_row(add);
-      add_row(add, 1.0f);
+    float* am = acc.data();
+    if (add < H) horizontal_row(add);
+    if (add < H && sub >= 0) {
+      const float* s = ring_row(sub);
+      const float* e = ring_row(add);
+      for (std::size_t k = 0; k < C * Wc; ++k) am[k] = (am[k] - s[k]) + e[k];
+    } else if (add < H) {
+      const float* e = ring_row(add);
+      for (std::size_t k = 0; k < C * Wc; ++k) am[k] += e[k];
+    } else if (sub >= 0) {
+      const float* s = ring_row(sub);
+      for (std::size_t k = 0; k < C * Wc; ++k) am[k] -= s[k];
     }
   }
+}
+
+}  // namespace
+
+void compute_normals(Cloud& cloud, const CameraIntrinsics& K, int h) {
+  const std::size_t W = static_cast<std::size_t>(cloud.width);
+  cloud.normals.resize(W * static_cast<std::size_t>(cloud.height));
+  Eigen::Vector3f* normals = cloud.normals.data();
+  normals_by_row(
+      cloud, K, h, [&](int v) { return normals + static_cast<std::size_t>(v) * W; }, [](int) {});
+}
+
+void compute_binned_normals(const Cloud& full, const CameraIntrinsics& K, int h, Cloud& out) {
+  const int W = full.width / 2, H = full.height / 2;
+  out.width = W;
+  out.height = H;
+  out.points.resize(static_cast<std::size_t>(W) * H);
+  out.normals.resize(static_cast<std::size_t>(W) * H);
+  const float ifx = static_cast<float>(1.0 / K.fx);
+  const std::size_t FW = static_cast<std::size_t>(full.width);
+  // Two full-resolution rows of normals: a cell row is binned as soon as its lower row is done.
+  static thread_local std::vector<Eigen::Vector3f> pair_rows;
+  pair_rows.resize(2 * FW);
+  const auto bin_row = [&](int v) {
+    const Eigen::Vector3f* r0 = full.points.data() + static_cast<std::size_t>(2 * v) * FW;
+    const Eigen::Vector3f* r1 = r0 + FW;
+    const Eigen::Vector3f* n0 = pair_rows.data();
+    const Eigen::Vector3f* n1 = n0 + FW;
+    for (int u = 0; u < W; ++u) {
+      const Eigen::Vector3f* q[4] = {r0 + 2 * u, r0 + 2 * u + 1, r1 + 2 * u, r1 + 2 * u + 1};
+      const Eigen::Vector3f* qn[4] = {n0 + 2 * u, n0 + 2 * u + 1, n1 + 2 * u, n1 + 2 * u + 1};
+      float zmin = std::numeric_limits<float>::infinity();
+      for (const Eigen::Vector3f* p : q)
+        if (p->z() < zmin) zmin = p->z();  // NaN compares false: holes never win
+      Eigen::Vector3f sum = Eigen::Vector3f::Zero(), nsum = Eigen::Vector3f::Zero();
+      int n = 0, nn = 0;
+      if (std::isfinite(zmin)) {
+        const float tol = jump_tolerance(zmin, ifx, 1);
+        for (int k = 0; k < 4; ++k)
+          if (q[k]->z() - zmin < tol) {
+            sum += *q[k];
+            ++n;
+            const Eigen::Vector3f& nrm = *qn[k];
+            if (std::isfinite(nrm.z())) {
+              nsum += nrm;
+              ++nn;
+            }
+          }
+      }
+      const std::size_t c = static_cast<std::size_t>(v) * W + u;
+      out.points[c] = n > 0 ? Eigen::Vector3f(sum / static_cast<float>(n)) : Eigen::Vector3f(kNaN, kNaN, kNaN);
+      // A cell's normal: the mean of its pixels' normals, kept only when they agree (not across a crease).
+      const float len = nsum.norm();
+      out.normals[c] = nn > 0 && len > 0.9f * static_cast<float>(nn) ? Eigen::Vector3f(nsum / len) : Eigen::Vector3f(kNaN, kNaN, kNaN);
+    }
+  };
+  normals_by_row(
+      full, K, h, [&](int v) { return pair_rows.data() + static_cast<std::size_t>(v & 1) * FW; },
+      [&](int v) {
+        if ((v & 1) != 0 && v / 2 < H) bin_row(v / 2);
+      });
 }
 
 }  // namespace detail
