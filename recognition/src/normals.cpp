@@ -9,6 +9,7 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#include <xmmintrin.h>
 #endif
 #include <string>
 
@@ -73,12 +74,39 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
   ring.resize(static_cast<std::size_t>(ring_rows) * C * Wc);
   acc.assign(C * Wc, 0.0f);
   const Eigen::Vector3f* points = cloud.points.data();
+#if defined(__SSE2__)
+  // The rows' x, y and z planes for the four-pixel path of horizontal_row(): rows v-h, v and v+h,
+  // each split once, in a ring of 2h+1 rows.
+  const int soa_rows = 2 * h + 1;
+  static thread_local std::vector<float> soa;
+  soa.resize(static_cast<std::size_t>(soa_rows) * 3 * Wc);
+  int soa_next = 0;  // the next row to split
+  const auto soa_row = [&](int v, int k) {
+    return soa.data() + (static_cast<std::size_t>(v % soa_rows) * 3 + static_cast<std::size_t>(k)) * Wc;
+  };
+  const auto soa_until = [&](int last) {
+    for (; soa_next <= last; ++soa_next) {
+      const Eigen::Vector3f* row = points + static_cast<std::size_t>(soa_next) * Wc;
+      float* x = soa.data() + static_cast<std::size_t>(soa_next % soa_rows) * 3 * Wc;
+      float* y = x + Wc;
+      float* z = y + Wc;
+      for (std::size_t u = 0; u < Wc; ++u) {
+        x[u] = row[u].x();
+        y[u] = row[u].y();
+        z[u] = row[u].z();
+      }
+    }
+  };
+#endif
   const auto horizontal_row = [&](int v) {
+#if defined(__SSE2__)
+    soa_until(std::min(v + h, H - 1));
+#endif
     float* L = line.data();
     const Eigen::Vector3f* row = points + static_cast<std::size_t>(v) * Wc;
     const Eigen::Vector3f* up = v - h >= 0 ? row - static_cast<std::size_t>(h) * Wc : nullptr;
     const Eigen::Vector3f* down = v + h < H ? row + static_cast<std::size_t>(h) * Wc : nullptr;
-    for (int u = 0; u < W; ++u) {
+    const auto pixel = [&](int u) {
       // A tangent over `h` pixels each way, one-sided next to a jump or a hole so normals reach
       // up to an object's silhouette. A missing point has z = NaN, which fails every |Δz| < tol
       // test (tol is NaN too at a missing pixel), so no separate validity test is needed.
@@ -124,7 +152,69 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
       tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, &L[u * C + 0], L[u * C + 6]);
       tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, &L[u * C + 3], L[u * C + 7]);
 #endif
+    };
+#if defined(__SSE2__)
+    // Inside the image (all four neighbours exist), four pixels at a time on the rows' x, y, z
+    // planes: the same comparisons, selections, differences and products as pixel(), lane by
+    // lane, then transposed to the eight interleaved channels.
+    const bool inner_row = up != nullptr && down != nullptr;
+    const int lo = inner_row ? std::min(h, W) : W;
+    const int hi = inner_row ? std::max(lo, W - h) : W;
+    int u = 0;
+    for (; u < lo; ++u) pixel(u);
+    if (hi - lo >= 4) {
+      const float* xc = soa_row(v, 0);
+      const float* yc = soa_row(v, 1);
+      const float* zc = soa_row(v, 2);
+      const float* xd = soa_row(v + h, 0);
+      const float* yd = soa_row(v + h, 1);
+      const float* zd = soa_row(v + h, 2);
+      const float* xu = soa_row(v - h, 0);
+      const float* yu = soa_row(v - h, 1);
+      const float* zu = soa_row(v - h, 2);
+      const __m128 sign = _mm_set1_ps(-0.0f), one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f);
+      const __m128 steps = _mm_set1_ps(static_cast<float>(h)), vifx = _mm_set1_ps(ifx);
+      const __m128 four = _mm_set1_ps(4.0f), slack = _mm_set1_ps(0.003f);
+      const auto select = [](__m128 m, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(m, x), _mm_andnot_ps(m, y)); };
+      for (; u + 4 <= hi; u += 4) {
+        const __m128 Xc = _mm_loadu_ps(xc + u), Yc = _mm_loadu_ps(yc + u), Zc = _mm_loadu_ps(zc + u);
+        // jump_tolerance(z, ifx, h), in its order of operations.
+        const __m128 tol = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_mul_ps(steps, Zc), vifx), four), slack);
+        const auto tangent = [&](__m128 Xp, __m128 Yp, __m128 Zp, __m128 Xm, __m128 Ym, __m128 Zm, __m128* t,
+                                 __m128& valid) {
+          const __m128 okp = _mm_cmplt_ps(_mm_andnot_ps(sign, _mm_sub_ps(Zp, Zc)), tol);
+          const __m128 okm = _mm_cmplt_ps(_mm_andnot_ps(sign, _mm_sub_ps(Zc, Zm)), tol);
+          const __m128 any = _mm_or_ps(okp, okm);
+          const __m128 sc = select(_mm_and_ps(okp, okm), one, two);
+          t[0] = _mm_and_ps(any, _mm_mul_ps(sc, _mm_sub_ps(select(okp, Xp, Xc), select(okm, Xm, Xc))));
+          t[1] = _mm_and_ps(any, _mm_mul_ps(sc, _mm_sub_ps(select(okp, Yp, Yc), select(okm, Ym, Yc))));
+          t[2] = _mm_and_ps(any, _mm_mul_ps(sc, _mm_sub_ps(select(okp, Zp, Zc), select(okm, Zm, Zc))));
+          valid = _mm_and_ps(any, one);
+        };
+        __m128 ch[8];
+        tangent(_mm_loadu_ps(xc + u + h), _mm_loadu_ps(yc + u + h), _mm_loadu_ps(zc + u + h), _mm_loadu_ps(xc + u - h),
+                _mm_loadu_ps(yc + u - h), _mm_loadu_ps(zc + u - h), ch, ch[6]);
+        tangent(_mm_loadu_ps(xd + u), _mm_loadu_ps(yd + u), _mm_loadu_ps(zd + u), _mm_loadu_ps(xu + u),
+                _mm_loadu_ps(yu + u), _mm_loadu_ps(zu + u), ch + 3, ch[7]);
+        __m128 a0 = ch[0], a1 = ch[1], a2 = ch[2], a3 = ch[3];
+        __m128 b0 = ch[4], b1 = ch[5], b2 = ch[6], b3 = ch[7];
+        _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+        _MM_TRANSPOSE4_PS(b0, b1, b2, b3);
+        float* o = &L[static_cast<std::size_t>(u) * C];
+        _mm_storeu_ps(o + 0, a0);
+        _mm_storeu_ps(o + 4, b0);
+        _mm_storeu_ps(o + 8, a1);
+        _mm_storeu_ps(o + 12, b1);
+        _mm_storeu_ps(o + 16, a2);
+        _mm_storeu_ps(o + 20, b2);
+        _mm_storeu_ps(o + 24, a3);
+        _mm_storeu_ps(o + 28, b3);
+      }
     }
+    for (; u < W; ++u) pixel(u);
+#else
+    for (int u = 0; u < W; ++u) pixel(u);
+#endif
     // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
     float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
     float s[C] = {};
