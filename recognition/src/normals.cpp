@@ -240,7 +240,52 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
   for (int v = 0; v < H; ++v) {
     const Eigen::Vector3f* prow = points + static_cast<std::size_t>(v) * Wc;
     Eigen::Vector3f* nrow = row_out(v);
-    for (int u = 0; u < W; ++u) {
+    int u0 = 0;
+#if defined(__SSE2__)
+    // Four pixels at a time, in Eigen's order of operations for cross(), norm() (x² + (y² + z²)),
+    // the division and dot(), so the normals are the same as the scalar loop's below.
+    {
+      const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f), nan4 = _mm_set1_ps(kNaN);
+      const __m128 minc = _mm_set1_ps(min_count), tiny = _mm_set1_ps(1e-12f);
+      for (; u0 + 4 <= W; u0 += 4) {
+        const float* q = a + static_cast<std::size_t>(u0) * C;
+        __m128 ax = _mm_loadu_ps(q), ay = _mm_loadu_ps(q + 8), az = _mm_loadu_ps(q + 16), bx = _mm_loadu_ps(q + 24);
+        __m128 by = _mm_loadu_ps(q + 4), bz = _mm_loadu_ps(q + 12), cu = _mm_loadu_ps(q + 20), cv = _mm_loadu_ps(q + 28);
+        _MM_TRANSPOSE4_PS(ax, ay, az, bx);  // du x, y, z and dv x of the four pixels
+        _MM_TRANSPOSE4_PS(by, bz, cu, cv);  // dv y, z and the two counts
+        const __m128 nx = _mm_sub_ps(_mm_mul_ps(ay, bz), _mm_mul_ps(az, by));
+        const __m128 ny = _mm_sub_ps(_mm_mul_ps(az, bx), _mm_mul_ps(ax, bz));
+        const __m128 nz = _mm_sub_ps(_mm_mul_ps(ax, by), _mm_mul_ps(ay, bx));
+        const __m128 len =
+            _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_add_ps(_mm_mul_ps(ny, ny), _mm_mul_ps(nz, nz))));
+        const Eigen::Vector3f* p = prow + u0;
+        const __m128 px = _mm_setr_ps(p[0].x(), p[1].x(), p[2].x(), p[3].x());
+        const __m128 py = _mm_setr_ps(p[0].y(), p[1].y(), p[2].y(), p[3].y());
+        const __m128 pz = _mm_setr_ps(p[0].z(), p[1].z(), p[2].z(), p[3].z());
+        const __m128 finite = _mm_cmpeq_ps(_mm_sub_ps(pz, pz), zero);  // NaN and ±inf give NaN
+        const __m128 valid = _mm_and_ps(_mm_and_ps(finite, _mm_cmpgt_ps(len, tiny)),
+                                        _mm_and_ps(_mm_cmpnlt_ps(cu, minc), _mm_cmpnlt_ps(cv, minc)));
+        __m128 ux = _mm_div_ps(nx, len), uy = _mm_div_ps(ny, len), uz = _mm_div_ps(nz, len);
+        const __m128 dot = _mm_add_ps(_mm_mul_ps(ux, px), _mm_add_ps(_mm_mul_ps(uy, py), _mm_mul_ps(uz, pz)));
+        const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(dot, zero), sign);
+        ux = _mm_xor_ps(ux, flip);
+        uy = _mm_xor_ps(uy, flip);
+        uz = _mm_xor_ps(uz, flip);
+        __m128 o0 = _mm_or_ps(_mm_and_ps(valid, ux), _mm_andnot_ps(valid, nan4));
+        __m128 o1 = _mm_or_ps(_mm_and_ps(valid, uy), _mm_andnot_ps(valid, nan4));
+        __m128 o2 = _mm_or_ps(_mm_and_ps(valid, uz), _mm_andnot_ps(valid, nan4));
+        __m128 o3 = zero;
+        _MM_TRANSPOSE4_PS(o0, o1, o2, o3);  // one (x, y, z, 0) per pixel
+        const __m128 out[4] = {o0, o1, o2, o3};
+        for (int k = 0; k < 4; ++k) {
+          float* d = nrow[u0 + k].data();
+          _mm_storel_pi(reinterpret_cast<__m64*>(d), out[k]);
+          _mm_store_ss(d + 2, _mm_movehl_ps(out[k], out[k]));
+        }
+      }
+    }
+#endif
+    for (int u = u0; u < W; ++u) {
       nrow[u] = Eigen::Vector3f(kNaN, kNaN, kNaN);
       if (!std::isfinite(prow[u].z()) || a[u * C + 6] < min_count || a[u * C + 7] < min_count) continue;
       const Eigen::Vector3f du(a[u * C + 0], a[u * C + 1], a[u * C + 2]);
