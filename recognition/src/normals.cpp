@@ -39,7 +39,35 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
   const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
   for (int v = 0; v < depth.height; ++v) {
     const float yv = (static_cast<float>(v) - cy) * ify;
-    for (int u = 0; u < depth.width; ++u) {
+    int u0 = 0;
+#if defined(__SSE2__)
+    // Four pixels at a time: the same products as below, a hole (not finite or not positive)
+    // masked to NaN, then transposed to (x, y, z) triples.
+    {
+      const float* zrow = depth.depth.data() + static_cast<std::size_t>(v) * depth.width;
+      Eigen::Vector3f* prow = cloud.points.data() + static_cast<std::size_t>(v) * depth.width;
+      const __m128 zero = _mm_setzero_ps(), nan4 = _mm_set1_ps(kNaN), vcx = _mm_set1_ps(cx), vifx = _mm_set1_ps(ifx);
+      const __m128 vyv = _mm_set1_ps(yv), four = _mm_set1_ps(4.0f);
+      __m128 uf = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
+      for (; u0 + 4 <= depth.width; u0 += 4, uf = _mm_add_ps(uf, four)) {
+        const __m128 z = _mm_loadu_ps(zrow + u0);
+        const __m128 ok = _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(z, z), zero), _mm_cmpgt_ps(z, zero));
+        const auto keep = [&](__m128 x) { return _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, nan4)); };
+        __m128 px = keep(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(uf, vcx), vifx), z));
+        __m128 py = keep(_mm_mul_ps(vyv, z));
+        __m128 pz = keep(z);
+        __m128 pw = zero;
+        _MM_TRANSPOSE4_PS(px, py, pz, pw);
+        const __m128 out[4] = {px, py, pz, pw};
+        for (int k = 0; k < 4; ++k) {
+          float* d = prow[u0 + k].data();
+          _mm_storel_pi(reinterpret_cast<__m64*>(d), out[k]);
+          _mm_store_ss(d + 2, _mm_movehl_ps(out[k], out[k]));
+        }
+      }
+    }
+#endif
+    for (int u = u0; u < depth.width; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * depth.width + u;
       const float z = depth.depth[i];
       if (std::isfinite(z) && z > 0.0f) {
