@@ -140,22 +140,25 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
     const int* crow = cells.data() + static_cast<std::size_t>(v / 2) * BW;
     int* row = out.region.data() + static_cast<std::size_t>(v) * W;
     const Eigen::Vector3f* pts = cloud.points.data() + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < 2 * BW; ++u) {
-      const int id = crow[u / 2];
+    // Cell by cell: a cell without a label skips both its pixels of this row.
+    for (int b = 0; b < BW; ++b) {
+      const int id = crow[b];
       if (id < 0) continue;
-      const Eigen::Vector3f& q = pts[u];
-      float e;
-      if (id < P) {
-        e = pn[id].dot(q) - pd[id];
-      } else {
-        const Eigen::Vector3f w = q - cc[id - P];
-        e = (w - w.dot(ca[id - P]) * ca[id - P]).norm() - cr[id - P];
+      for (int u = 2 * b; u < 2 * b + 2; ++u) {
+        const Eigen::Vector3f& q = pts[u];
+        float e;
+        if (id < P) {
+          e = pn[id].dot(q) - pd[id];
+        } else {
+          const Eigen::Vector3f w = q - cc[id - P];
+          e = (w - w.dot(ca[id - P]) * ca[id - P]).norm() - cr[id - P];
+        }
+        if (!(std::abs(e) < tol)) continue;  // also a missing pixel (NaN)
+        row[u] = id;
+        if (id != run_id) switch_to(id);
+        run_ss += static_cast<double>(e) * e;
+        ++run_count;
       }
-      if (!(std::abs(e) < tol)) continue;  // also a missing pixel (NaN)
-      row[u] = id;
-      if (id != run_id) switch_to(id);
-      run_ss += static_cast<double>(e) * e;
-      ++run_count;
     }
   }
   switch_to(-1);
