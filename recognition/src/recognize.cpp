@@ -692,7 +692,8 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
   if (use_depth) {
     std::vector<Hypothesis> kept;
     for (auto& h : detected) {
-      DepthSupport s = support_of(h);
+      // With its confirmed pixels: the rivalry and the duplicate suppression below look them up.
+      DepthSupport s = support_of(h, true);
       const double max_through = h.low ? kMaxLowSeeThrough : kMaxSeeThrough;
       // A pose from one face is only as exact as the region's outline; a fraction of a millimetre
       // off, the few measured samples on its steep sides fall beyond the silhouette (measured on
