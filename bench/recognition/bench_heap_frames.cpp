@@ -26,12 +26,31 @@ namespace {
 using Frame = binpick::bench::HeapFrame;
 const std::vector<Frame>& frames() { return binpick::bench::heap_frames(); }
 
+bool skipped_without_frames(benchmark::State& state, const std::vector<Frame>& all) {
+  if (!all.empty()) return false;
+  state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+  return true;
+}
+
+// The casting model and scenes/default.yaml's recognition parameters, as the closed loop runs them.
+struct ClosedLoopSetup {
+  std::vector<binpick::ObjectModel> models;
+  binpick::RecognitionParams params;
+};
+ClosedLoopSetup closed_loop_setup() {
+  const std::filesystem::path root = BINPICK_SOURCE_DIR;
+  return {{binpick::load_model(root / "models/casting/casting.yaml")}, binpick::load_scene(root / "scenes/default.yaml").recognition};
+}
+
+// Per-frame medians: a frame's mean over the runs, then the median over frames.
+double median_of(std::vector<double> v) {
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
 void BM_ExtractFeaturesHeapFrames(benchmark::State& state) {
   const std::vector<Frame>& all = frames();
-  if (all.empty()) {
-    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
-    return;
-  }
+  if (skipped_without_frames(state, all)) return;
   const binpick::RecognitionParams params;
   std::vector<double> normals(all.size()), regions(all.size());
   double planes = 0.0, cylinders = 0.0;
@@ -48,41 +67,28 @@ void BM_ExtractFeaturesHeapFrames(benchmark::State& state) {
     }
     ++runs;
   }
-  // Per-frame medians: a frame's mean over the runs, then the median over frames.
   std::vector<double> total(all.size());
   for (std::size_t k = 0; k < all.size(); ++k) {
     normals[k] /= static_cast<double>(runs);
     regions[k] /= static_cast<double>(runs);
     total[k] = normals[k] + regions[k];
   }
-  const auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   const double n = static_cast<double>(all.size());
   state.counters["frames"] = n;
-  state.counters["normals_ms_med"] = median(normals);
-  state.counters["regions_ms_med"] = median(regions);
-  state.counters["total_ms_med"] = median(total);
+  state.counters["normals_ms_med"] = median_of(normals);
+  state.counters["regions_ms_med"] = median_of(regions);
+  state.counters["total_ms_med"] = median_of(total);
   state.counters["total_ms_max"] = *std::max_element(total.begin(), total.end());
   state.counters["planes_per_frame"] = planes / n;
   state.counters["cylinders_per_frame"] = cylinders / n;
 }
 
-double median_of(std::vector<double> v) {
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
 void BM_RecognizeHeapFrames(benchmark::State& state) {
   const std::vector<Frame>& all = frames();
-  if (all.empty()) {
-    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
-    return;
-  }
-  const std::filesystem::path root = BINPICK_SOURCE_DIR;
-  const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
-  const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
+  if (skipped_without_frames(state, all)) return;
+  const ClosedLoopSetup setup = closed_loop_setup();
+  const std::vector<binpick::ObjectModel>& models = setup.models;
+  const binpick::RecognitionParams& params = setup.params;
   // Per frame, summed over the runs: features, positions (incl. possible), refine (incl. verify), total.
   const std::size_t n = all.size();
   std::vector<double> features(n), positions(n), refine(n), total(n);
@@ -115,13 +121,10 @@ void BM_RecognizeHeapFrames(benchmark::State& state) {
 // frame: their medians without the features' time and noise, and a focused profile target.
 void BM_RecognizeAfterFeaturesHeapFrames(benchmark::State& state) {
   const std::vector<Frame>& all = frames();
-  if (all.empty()) {
-    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
-    return;
-  }
-  const std::filesystem::path root = BINPICK_SOURCE_DIR;
-  const std::vector<binpick::ObjectModel> models = {binpick::load_model(root / "models/casting/casting.yaml")};
-  const binpick::RecognitionParams params = binpick::load_scene(root / "scenes/default.yaml").recognition;
+  if (skipped_without_frames(state, all)) return;
+  const ClosedLoopSetup setup = closed_loop_setup();
+  const std::vector<binpick::ObjectModel>& models = setup.models;
+  const binpick::RecognitionParams& params = setup.params;
   const std::size_t n = all.size();
   std::vector<binpick::recognition::SceneFeatures> scene(n);
   for (std::size_t k = 0; k < n; ++k) scene[k] = binpick::recognition::extract_features(all[k].depth, all[k].intrinsics, params);

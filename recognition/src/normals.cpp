@@ -26,6 +26,22 @@ inline __m128 load3(const Eigen::Vector3f& p) {
   const __m128 xy = _mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(p.data()));
   return _mm_movelh_ps(xy, _mm_load_ss(p.data() + 2));
 }
+
+// x where `mask` is set, NaN elsewhere.
+inline __m128 or_nan(__m128 mask, __m128 x) { return _mm_or_ps(_mm_and_ps(mask, x), _mm_andnot_ps(mask, _mm_set1_ps(kNaN))); }
+
+// Four pixels' x, y and z lanes transposed to (x, y, z) triples, each written as exactly its three
+// floats into out[0..3].
+inline void store_xyz4(__m128 x, __m128 y, __m128 z, Eigen::Vector3f* out) {
+  __m128 w = _mm_setzero_ps();
+  _MM_TRANSPOSE4_PS(x, y, z, w);
+  const __m128 rows[4] = {x, y, z, w};
+  for (int k = 0; k < 4; ++k) {
+    float* d = out[k].data();
+    _mm_storel_pi(reinterpret_cast<__m64*>(d), rows[k]);
+    _mm_store_ss(d + 2, _mm_movehl_ps(rows[k], rows[k]));
+  }
+}
 #endif
 
 }  // namespace
@@ -46,24 +62,14 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
     {
       const float* zrow = depth.depth.data() + static_cast<std::size_t>(v) * depth.width;
       Eigen::Vector3f* prow = cloud.points.data() + static_cast<std::size_t>(v) * depth.width;
-      const __m128 zero = _mm_setzero_ps(), nan4 = _mm_set1_ps(kNaN), vcx = _mm_set1_ps(cx), vifx = _mm_set1_ps(ifx);
+      const __m128 zero = _mm_setzero_ps(), vcx = _mm_set1_ps(cx), vifx = _mm_set1_ps(ifx);
       const __m128 vyv = _mm_set1_ps(yv), four = _mm_set1_ps(4.0f);
       __m128 uf = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
       for (; u0 + 4 <= depth.width; u0 += 4, uf = _mm_add_ps(uf, four)) {
         const __m128 z = _mm_loadu_ps(zrow + u0);
         const __m128 ok = _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(z, z), zero), _mm_cmpgt_ps(z, zero));
-        const auto keep = [&](__m128 x) { return _mm_or_ps(_mm_and_ps(ok, x), _mm_andnot_ps(ok, nan4)); };
-        __m128 px = keep(_mm_mul_ps(_mm_mul_ps(_mm_sub_ps(uf, vcx), vifx), z));
-        __m128 py = keep(_mm_mul_ps(vyv, z));
-        __m128 pz = keep(z);
-        __m128 pw = zero;
-        _MM_TRANSPOSE4_PS(px, py, pz, pw);
-        const __m128 out[4] = {px, py, pz, pw};
-        for (int k = 0; k < 4; ++k) {
-          float* d = prow[u0 + k].data();
-          _mm_storel_pi(reinterpret_cast<__m64*>(d), out[k]);
-          _mm_store_ss(d + 2, _mm_movehl_ps(out[k], out[k]));
-        }
+        store_xyz4(or_nan(ok, _mm_mul_ps(_mm_mul_ps(_mm_sub_ps(uf, vcx), vifx), z)), or_nan(ok, _mm_mul_ps(vyv, z)),
+                   or_nan(ok, z), prow + u0);
       }
     }
 #endif
@@ -273,7 +279,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     // Four pixels at a time, in Eigen's order of operations for cross(), norm() (x² + (y² + z²)),
     // the division and dot(), so the normals are the same as the scalar loop's below.
     {
-      const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f), nan4 = _mm_set1_ps(kNaN);
+      const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
       const __m128 minc = _mm_set1_ps(min_count), tiny = _mm_set1_ps(1e-12f);
       for (; u0 + 4 <= W; u0 += 4) {
         const float* q = a + static_cast<std::size_t>(u0) * C;
@@ -299,17 +305,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
         ux = _mm_xor_ps(ux, flip);
         uy = _mm_xor_ps(uy, flip);
         uz = _mm_xor_ps(uz, flip);
-        __m128 o0 = _mm_or_ps(_mm_and_ps(valid, ux), _mm_andnot_ps(valid, nan4));
-        __m128 o1 = _mm_or_ps(_mm_and_ps(valid, uy), _mm_andnot_ps(valid, nan4));
-        __m128 o2 = _mm_or_ps(_mm_and_ps(valid, uz), _mm_andnot_ps(valid, nan4));
-        __m128 o3 = zero;
-        _MM_TRANSPOSE4_PS(o0, o1, o2, o3);  // one (x, y, z, 0) per pixel
-        const __m128 out[4] = {o0, o1, o2, o3};
-        for (int k = 0; k < 4; ++k) {
-          float* d = nrow[u0 + k].data();
-          _mm_storel_pi(reinterpret_cast<__m64*>(d), out[k]);
-          _mm_store_ss(d + 2, _mm_movehl_ps(out[k], out[k]));
-        }
+        store_xyz4(or_nan(valid, ux), or_nan(valid, uy), or_nan(valid, uz), nrow + u0);
       }
     }
 #endif
