@@ -206,11 +206,7 @@ struct PoseKeyHash {
     return static_cast<std::size_t>(fnv1a(k.X, sizeof(k.X), fnv1a(&k.model, sizeof(k.model))));
   }
 };
-struct MemoEntry {
-  DepthSupport support;
-  bool has_pixels = false;  // inlier_pixels was asked for
-};
-using SupportMemo = std::unordered_map<PoseKey, MemoEntry, PoseKeyHash>;
+using SupportMemo = std::unordered_map<PoseKey, DepthSupport, PoseKeyHash>;
 
 // What sample_surface() and near_symmetries() read: the mesh (or, without one, the box) and the
 // box. Compared exactly after the hash matches, so a model changed in place is never confused; a
@@ -313,23 +309,23 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     for (std::size_t mi = 0; mi < models.size(); ++mi) model_data[mi] = model_samples(models[mi]);
   // A third of the fine and a fifth of the coarse evaluations of a heap frame repeat a pose already
   // scored (the same hypothesis verified, ranked and compared with its twin): they are looked up.
+  // Fine scores always keep their confirmed pixels: verification and the rivalry read them for
+  // poses that the single-face search scored before (44 % of verification's evaluations were
+  // such repeats, measured on light-section heaps), and keeping them costs little beside posing.
   SupportMemo fine_memo, coarse_memo;
-  auto support_of = [&](const Hypothesis& h, bool keep_pixels = false) {
+  auto support_of = [&](const Hypothesis& h) -> const DepthSupport& {
     const PoseKey key(h.model, h.X_CO);
-    if (const auto it = fine_memo.find(key); it != fine_memo.end() && (it->second.has_pixels || !keep_pixels))
-      return it->second.support;
-    const DepthSupport s = depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
-                                         kSeeThroughMargin, keep_pixels);
-    fine_memo[key] = {s, keep_pixels};
-    return s;
+    if (const auto it = fine_memo.find(key); it != fine_memo.end()) return it->second;
+    return fine_memo.emplace(key, depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
+                                                kSeeThroughMargin, true))
+        .first->second;
   };
-  auto coarse_support = [&](const Hypothesis& h) {
+  auto coarse_support = [&](const Hypothesis& h) -> const DepthSupport& {
     const PoseKey key(h.model, h.X_CO);
-    if (const auto it = coarse_memo.find(key); it != coarse_memo.end()) return it->second.support;
-    const DepthSupport s =
-        depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin);
-    coarse_memo[key] = {s, false};
-    return s;
+    if (const auto it = coarse_memo.find(key); it != coarse_memo.end()) return it->second;
+    return coarse_memo
+        .emplace(key, depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin))
+        .first->second;
   };
   // Clearly contradicted hypotheses are dropped before refinement and fine verification.
   auto clearly_wrong = [&](const DepthSupport& s) {
@@ -390,40 +386,51 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     X.translation() = sp.rect_center_C + r * (X0.translation() - sp.rect_center_C);
     return X;
   };
-  auto find_face_turn = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples) -> double {  // coarse score
+  // A search's scores equal those of all coarse samples (above): the pose it ends at is remembered
+  // as such, and the final gate on the coarse samples looks it up.
+  auto remember_coarse = [&](const Hypothesis& h, const DepthSupport& s) { coarse_memo.emplace(PoseKey(h.model, h.X_CO), s); };
+  // `untouched` is the coarse score of h as it comes (coarse_support(h)).
+  auto find_face_turn = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double untouched) -> double {
     Hypothesis probe = h;
-    auto score = [&](double a) {
-      probe.X_CO = turn_face(h.X_CO, sp, a);
-      return twin_score(search_support(samples, probe));
-    };
-    double best_a = 0.0, best = score(0.0);
+    DepthSupport best_s;
+    double best_a = 0.0, best = untouched;
     for (double a = -kMaxFaceTurn; a <= kMaxFaceTurn + 1e-9; a += kFaceTurnStep) {
       if (std::abs(a) < 1e-9) continue;
-      const double sc = score(a);
-      if (sc > best) {
-        best = sc;
+      probe.X_CO = turn_face(h.X_CO, sp, a);
+      const DepthSupport s = search_support(samples, probe);
+      if (twin_score(s) > best) {
+        best = twin_score(s);
         best_a = a;
+        best_s = s;
       }
     }
+    if (best_a == 0.0) return best;
     h.X_CO = turn_face(h.X_CO, sp, best_a);
+    remember_coarse(h, best_s);
     return best;
   };
   // `start` is the coarse score of h as it comes: find_face_turn() returned it, on the same samples.
   auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double start) -> double {  // fine score
     Hypothesis probe = h;
+    DepthSupport best_s;
+    bool moved = false;
     auto score = [&](const Pose& X) {
       probe.X_CO = X;
-      return twin_score(search_support(samples, probe));
+      DepthSupport s = search_support(samples, probe);
+      const double sc = twin_score(s);
+      return std::make_pair(sc, std::move(s));
     };
     const Pose X0 = h.X_CO;
     double best_a = 0.0, best = start;
     for (double d = 0.5 * kFaceTurnStep; d >= 0.2 * kFaceTurnStep; d *= 0.5) {
       const double centre = best_a;
       for (const double a : {centre - d, centre + d}) {
-        const double sc = score(turn_face(X0, sp, a));
+        auto [sc, s] = score(turn_face(X0, sp, a));
         if (sc > best) {
           best = sc;
           best_a = a;
+          best_s = std::move(s);
+          moved = true;
         }
       }
     }
@@ -436,15 +443,18 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
           const Eigen::Vector3d d = centre + sign * step * dir;
           Pose X = X1;
           X.translation() += d;
-          const double sc = score(X);
+          auto [sc, s] = score(X);
           if (sc > best) {
             best = sc;
             best_d = d;
+            best_s = std::move(s);
+            moved = true;
           }
         }
     }
     h.X_CO = X1;
     h.X_CO.translation() += best_d;
+    if (moved) remember_coarse(h, best_s);
     return twin_score(support_of(h));
   };
   std::vector<std::vector<Vote>> all_votes(models.size());
@@ -578,7 +588,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             untouched[k] = turns[k].second.X_CO;
             search[k] = samples_for_search(model_data[mi]->coarse, turns[k].second.X_CO, features.planes[pi].rect_center_C,
                                            kMaxFaceTurn + 0.75 * kFaceTurnStep, 1.5 * kFaceShift * std::sqrt(2.0));
-            turned[k] = find_face_turn(turns[k].second, features.planes[pi], search[k]);
+            turned[k] = find_face_turn(turns[k].second, features.planes[pi], search[k], turns[k].first);
           }
           const std::size_t lead = (n_turns == 2 && turned[1] > turned[0]) ? 1 : 0;
           for (std::size_t k = 0; k < n_turns; ++k) {
@@ -693,7 +703,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     std::vector<Hypothesis> kept;
     for (auto& h : detected) {
       // With its confirmed pixels: the rivalry and the duplicate suppression below look them up.
-      DepthSupport s = support_of(h, true);
+      DepthSupport s = support_of(h);
       const double max_through = h.low ? kMaxLowSeeThrough : kMaxSeeThrough;
       // A pose from one face is only as exact as the region's outline; a fraction of a millimetre
       // off, the few measured samples on its steep sides fall beyond the silhouette (measured on
@@ -772,7 +782,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
       r.R_CO = h.X_CO.linear();
       r.single_face = h.face_plane >= 0;
       r.score = h.rival_score;
-      for (const auto px : support_of(h, true).inlier_pixels) r.cells.push_back(claim_cell(px));
+      for (const auto px : support_of(h).inlier_pixels) r.cells.push_back(claim_cell(px));
       std::sort(r.cells.begin(), r.cells.end());
       r.cells.erase(std::unique(r.cells.begin(), r.cells.end()), r.cells.end());
     }
@@ -804,7 +814,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     }
     DepthSupport s;
     if (use_depth && !duplicate) {
-      s = support_of(h, true);
+      s = support_of(h);
       int free = 0;
       for (const auto px : s.inlier_pixels) free += claimed[claim_cell(px)] ? 0 : 1;
       if (free < kMinFreeInlierFraction * static_cast<double>(s.inliers) || free < kMinInliers) duplicate = true;
