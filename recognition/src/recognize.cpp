@@ -203,7 +203,7 @@ struct PoseKey {
 };
 struct PoseKeyHash {
   std::size_t operator()(const PoseKey& k) const {
-    return static_cast<std::size_t>(fnv1a(k.X, sizeof(k.X), fnv1a(&k.model, sizeof(k.model))));
+    return static_cast<std::size_t>(hash_words(k.X, sizeof(k.X), hash_words(&k.model, sizeof(k.model))));
   }
 };
 using SupportMemo = std::unordered_map<PoseKey, DepthSupport, PoseKeyHash>;
@@ -213,10 +213,10 @@ using SupportMemo = std::unordered_map<PoseKey, DepthSupport, PoseKeyHash>;
 // lookup hashes and compares the model where it is, and only a miss copies it.
 std::uint64_t model_hash(const ObjectModel& m) {
   const Eigen::Matrix4d X_OB = m.boundary_box.X_AB.matrix();
-  std::uint64_t h = fnv1a(m.mesh.vertices.data(), m.mesh.vertices.size() * sizeof(Eigen::Vector3d));
-  h = fnv1a(m.mesh.triangles.data(), m.mesh.triangles.size() * sizeof(Eigen::Vector3i), h);
-  h = fnv1a(X_OB.data(), sizeof(double) * 16, h);
-  return fnv1a(m.boundary_box.half_extents.data(), sizeof(double) * 3, h);
+  std::uint64_t h = hash_words(m.mesh.vertices.data(), m.mesh.vertices.size() * sizeof(Eigen::Vector3d));
+  h = hash_words(m.mesh.triangles.data(), m.mesh.triangles.size() * sizeof(Eigen::Vector3i), h);
+  h = hash_words(X_OB.data(), sizeof(double) * 16, h);
+  return hash_words(m.boundary_box.half_extents.data(), sizeof(double) * 3, h);
 }
 
 struct ModelKey {
@@ -768,6 +768,26 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     return (px / depth->width) / kClaimCell * claim_cols + (px % depth->width) / kClaimCell;
   };
   if (use_depth) claimed.assign(static_cast<std::size_t>(claim_cols) * (depth->height / kClaimCell + 1), 0);
+  // The distinct cells of some pixels in increasing order, through a bitmap over the grid: set,
+  // then read back (and cleared) between the lowest and the highest word touched.
+  std::vector<std::uint64_t> cell_bits((claimed.size() + 63) / 64, 0);
+  auto sorted_cells = [&](const std::vector<std::int32_t>& pixels) {
+    std::vector<std::int32_t> cells;
+    if (pixels.empty()) return cells;
+    std::size_t lo = cell_bits.size(), hi = 0;
+    for (const auto px : pixels) {
+      const auto c = static_cast<std::size_t>(claim_cell(px));
+      cell_bits[c / 64] |= std::uint64_t{1} << (c % 64);
+      lo = std::min(lo, c / 64);
+      hi = std::max(hi, c / 64);
+    }
+    for (std::size_t w = lo; w <= hi; ++w) {
+      for (std::uint64_t b = cell_bits[w]; b != 0; b &= b - 1)
+        cells.push_back(static_cast<std::int32_t>(64 * w + static_cast<std::size_t>(__builtin_ctzll(b))));
+      cell_bits[w] = 0;
+    }
+    return cells;
+  };
   // A single-face pose and a rival turned otherwise that confirm mostly the same cells explain one
   // object; the order above counts confirmed samples only, so a block's half-turned twin posed from
   // another of its faces could win on them while hiding much of its surface behind the seen one
@@ -782,9 +802,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
       r.R_CO = h.X_CO.linear();
       r.single_face = h.face_plane >= 0;
       r.score = h.rival_score;
-      for (const auto px : support_of(h).inlier_pixels) r.cells.push_back(claim_cell(px));
-      std::sort(r.cells.begin(), r.cells.end());
-      r.cells.erase(std::unique(r.cells.begin(), r.cells.end()), r.cells.end());
+      r.cells = sorted_cells(support_of(h).inlier_pixels);
     }
     RivalParams rp;
     rp.min_angle = 2.0 * params.hough_bin;

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <set>
 
 namespace binpick {
@@ -66,6 +67,20 @@ TEST(HashTest, Fnv1aMatchesThePublishedVectorsAndChains) {
   EXPECT_EQ(fnv1a("a", 1), 0xaf63dc4c8601ec8cULL);
   EXPECT_EQ(fnv1a("foobar", 6), 0x85944171f73967e8ULL);
   EXPECT_EQ(fnv1a("bar", 3, fnv1a("foo", 3)), fnv1a("foobar", 6));
+}
+
+TEST(HashTest, HashWordsSeesEveryByteAndTheTail) {
+  const char text[] = "0123456789abcdefXYZ";  // two words and a three-byte tail
+  const std::uint64_t h = hash_words(text, 19);
+  EXPECT_EQ(h, hash_words(text, 19));
+  for (std::size_t i = 0; i < 19; ++i) {
+    char changed[20];
+    std::memcpy(changed, text, sizeof(changed));
+    changed[i] ^= 1;
+    EXPECT_NE(hash_words(changed, 19), h) << "byte " << i;
+  }
+  EXPECT_NE(hash_words(text, 18), h);
+  EXPECT_EQ(hash_words(text, 0), kFnv1aOffset);
 }
 
 // Seeds are part of every log: a change here changes every result of every run.
