@@ -735,7 +735,9 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
       const bool weak = h.low ? !(s.inliers >= min_inliers * s.facing ||
                                   (s.inliers >= kMinLowMeasuredInliers * s.measured && s.inliers >= kMinLowFacingInliers * s.facing))
                               : s.inliers < min_inliers * s.facing;
-      if ((s.measured >= kMinVerifySamples && s.through_fraction() > max_through) || weak) {
+      // Fewer confirmed samples than any detection must hold free (below) is no object either: a
+      // pose wholly outside the image, facing none, passed the fractions above with 0 of 0.
+      if ((s.measured >= kMinVerifySamples && s.through_fraction() > max_through) || weak || s.inliers < kMinInliers) {
         ++st.rejected_by_verify;
         continue;
       }
