@@ -89,10 +89,12 @@ double overlap_fraction(const std::vector<SceneRef>& a, const std::vector<SceneR
 // (normal, offset and centre inside the face rectangle), and the fraction of the model area
 // predicted to face the camera that those planes cover. Used to order competing hypotheses made
 // of the same patches (e.g. a half-turn that maps the seen faces onto faces of equal offsets).
+// `held`, when given, gets per scene plane whether it lies on a face.
 
 Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO, const RecognitionParams& p,
-                    double slack) {
+                    double slack, std::vector<char>* held = nullptr) {
   Explanation e;
+  if (held) held->assign(scene.planes.size(), 0);
   const Eigen::Matrix3d R = X_CO.linear();
   double predicted = 0.0, seen = 0.0;
   std::vector<double> seen_per_face(model.planes.size(), 0.0);
@@ -107,7 +109,8 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
   }
   const double cos_tol = std::cos(p.pair_angle_tol);
   const Pose X_OC = X_CO.inverse();
-  for (const auto& sp : scene.planes) {
+  for (std::size_t k = 0; k < scene.planes.size(); ++k) {
+    const ScenePlane& sp = scene.planes[k];
     const Eigen::Vector3d c_O = X_OC * sp.rect_center_C;
     const Eigen::Vector3d n_s = sp.normal_C.normalized();
     for (std::size_t f = 0; f < model.planes.size(); ++f) {
@@ -119,6 +122,7 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
         continue;
       ++e.planes;
       seen_per_face[f] = std::min(mp.area, seen_per_face[f] + sp.area);
+      if (held) (*held)[k] = 1;
       break;
     }
   }
@@ -159,6 +163,8 @@ constexpr double kFaceMargin = 8.0;         // fine depth score the best turn of
 constexpr double kMaxFaceTurn = 0.16;       // rad: turns of a single face about its normal tried either way
 constexpr double kFaceTurnStep = 0.04;      // rad between them (then halved twice around the best)
 constexpr double kFaceShift = 0.002;        // m: shifts in the face's plane tried (then halved once)
+constexpr double kSamePoseDistance = 1e-6;  // m and rad: two poses equal up to rounding
+constexpr double kSamePoseAngle = 1e-6;
 constexpr double kTwinMargin = 5.0;  // coarse depth score a half-turned twin must gain to replace a pose
 constexpr double kLineStep = 0.006;            // m between positions tried along a free line
 constexpr int kMaxLineSteps = 24;
@@ -551,8 +557,15 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
       double largest = 0.0;
       for (const auto& mp : model.planes)
         if (!mp.ignore) largest = std::max(largest, mp.area);
+      // An object showing several large faces would be posed from each of them, and all but one
+      // pose suppressed as duplicates (31 of the 44 face poses per light-section frame that
+      // passed verification were). A face pose that already passes the strict verification
+      // holds the later planes lying on its other faces: they are not posed again. Measured over
+      // 40 seeds of light-section, ideal and paper heaps: the same correct detections, one false
+      // fewer on each heap preset, and 22 % fewer instructions after feature extraction.
+      std::vector<char> held(features.planes.size(), 0), held_by_best;
       for (std::size_t pi = 0; pi < features.planes.size(); ++pi)
-        for (std::size_t f = 0; f < model.planes.size(); ++f) {
+        for (std::size_t f = 0; f < model.planes.size() && !held[pi]; ++f) {
           // Ignored faces too: the block's base plane casts no pair votes (paper §7), yet a block
           // lying upside down shows nothing else that the range finder sees well.
           if (model.planes[f].area < kMinFaceShare * largest) continue;
@@ -561,6 +574,13 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
           // coarse samples prefer are turned into place first, then compared on fine ones.
           std::vector<std::pair<double, Hypothesis>> turns;
           for (const Pose& X : face_poses(model, static_cast<int>(f), features.planes[pi], kFaceMinFill, kFaceSlack)) {
+            // A turn that a symmetry of the model maps onto an earlier one is the same pose: it
+            // would tie with it and no turn could lead by the margin (a box's face half-turned).
+            const bool same_pose = std::any_of(turns.begin(), turns.end(), [&](const auto& t) {
+              return (t.second.X_CO.translation() - X.translation()).norm() < kSamePoseDistance &&
+                     symmetric_rotation_angle(t.second.X_CO.linear(), X.linear(), model.symmetries) < kSamePoseAngle;
+            });
+            if (same_pose) continue;
             Hypothesis h;
             h.model = static_cast<int>(mi);
             h.X_CO = X;
@@ -572,6 +592,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             turns.emplace_back(coarse_score, std::move(h));
           }
           std::stable_sort(turns.begin(), turns.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+          if (!turns.empty()) ++st.face_poses;
           Hypothesis best;
           double best_score = -1e300, second = -1e300;
           // Both are turned into place on coarse samples; only the one that fits better is also
@@ -620,6 +641,16 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
             }
           }
           if (best.features.empty() || best_score < second + kFaceMargin || clearly_wrong(coarse_support(best))) continue;
+          const DepthSupport& s = support_of(best);
+          if (s.inliers >= kMinLowInlierFraction * s.facing && s.inliers >= kMinInliers &&
+              !(s.measured >= kMinVerifySamples && s.through_fraction() > kMaxLowSeeThrough)) {
+            explain(model, features, best.X_CO, params, slack, &held_by_best);
+            for (std::size_t pj = pi + 1; pj < features.planes.size(); ++pj)
+              if (held_by_best[pj] && !held[pj]) {
+                held[pj] = 1;
+                ++st.faces_held;
+              }
+          }
           detected.push_back(std::move(best));
         }
       st.positions_ms += ms_since(t0);

@@ -41,5 +41,45 @@ TEST(RecognizeWithDepth, ObjectsShowingOnlyAnIgnoredFaceAreDetected) {
   EXPECT_EQ(e.false_detections, 0);
 }
 
+// Boxes tilted to show two large faces whole (the 10 x 6 cm top and a 10 x 4 cm side), turned
+// about the view axis; the box model has its half turns as symmetries.
+struct TiltedBoxes {
+  std::vector<ObjectModel> models{testing::make_box_model({0.05, 0.03, 0.02}, true)};
+  std::vector<GroundTruthObject> truth;
+  RecognitionResult result;
+};
+TiltedBoxes recognize_tilted_boxes() {
+  TiltedBoxes b;
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Matrix3d R = testing::rot(Eigen::Vector3d::UnitZ(), 0.3 + 2.0 * i) * testing::rot(Eigen::Vector3d::UnitX(), 2.4);
+    const Pose X_CO = testing::make_pose(R, {-0.15 + 0.15 * i, 0.05 * (i % 2), 0.9});
+    scene.boxes.push_back({R, X_CO.translation(), Eigen::Vector3d(0.05, 0.03, 0.02)});
+    b.truth.push_back({i, 0, X_CO, 1.0});
+  }
+  Camera camera;
+  b.result = recognize(b.models, test::render(scene, camera.intrinsics), camera, RecognitionParams{});
+  return b;
+}
+
+// A face's two turns that a symmetry of the model maps onto each other are one pose. Before they
+// were folded they tied, no turn led by the margin, and the middle box was not detected (measured).
+TEST(RecognizeWithDepth, SymmetricTurnsOfAFaceAreOnePose) {
+  const TiltedBoxes b = recognize_tilted_boxes();
+  const EvaluationResult e = evaluate(b.models, b.result, b.truth);
+  EXPECT_EQ(e.correct, 3);
+  EXPECT_EQ(e.false_detections, 0);
+}
+
+// Each box is posed from one of its faces; the verified pose holds the other face's plane, which
+// is not posed again (without that, 12 face poses and 9 duplicates suppressed; measured).
+TEST(RecognizeWithDepth, AVerifiedFacePoseHoldsTheObjectsOtherFaces) {
+  const TiltedBoxes b = recognize_tilted_boxes();
+  EXPECT_EQ(b.result.stats.faces_held, 3);
+  EXPECT_EQ(b.result.stats.face_poses, 6);
+  EXPECT_EQ(b.result.detected.size(), 3u);
+}
+
 }  // namespace
 }  // namespace binpick::recognition

@@ -36,6 +36,8 @@ struct RecognitionStats {
   int invalid_vote_lines = 0;  ///< votes whose position line was empty (patch cannot fit the face)
   int rejected_by_verify = 0;  ///< hypotheses (position clusters) the depth image contradicts
   int suppressed = 0;          ///< duplicate detections removed (shared features)
+  int face_poses = 0;          ///< scene plane and model face pairs posed from the face alone (beyond the paper)
+  int faces_held = 0;          ///< scene planes not posed alone: they lie on a verified face pose's other faces
   int models_skipped = 0;      ///< models with fewer than two usable features
   double features_ms = 0.0, voting_ms = 0.0, peaks_ms = 0.0, positions_ms = 0.0,
          possible_ms = 0.0, refine_ms = 0.0, total_ms = 0.0;
