@@ -2,6 +2,8 @@
 // for a light-section sensor (σ 0.5 mm over a 6 mm baseline ≈ 7°), so the two tangent vectors are
 // box-averaged first (the "average 3-D gradient" idea): ~1° at σ = 0.5 mm with half_window 3.
 #include "features_detail.hpp"
+#include "normals_simd.hpp"
+#include "simd_level.hpp"
 
 #include "binpick/core/error.hpp"
 
@@ -19,6 +21,15 @@ namespace detail {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Whether the AVX2 kernels of normals_simd.hpp run (asked once per call, so a test's cap holds).
+bool use_avx2() {
+#if defined(BINPICK_NORMALS_AVX2)
+  return simd_level() >= SimdLevel::kAvx2;
+#else
+  return false;
+#endif
+}
 
 #if defined(__SSE2__)
 // (x, y, z, 0) of a point, reading exactly its three floats.
@@ -95,6 +106,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
   const int W = cloud.width, H = cloud.height;
   if (W <= 0 || H <= 0) return;
   const float ifx = static_cast<float>(1.0 / K.fx);
+  [[maybe_unused]] const bool wide = use_avx2();
 
   // Separable box filter over per-pixel tangents, streamed row by row: each image row's tangents
   // are summed horizontally into a ring of 2h+2 rows, and `acc` slides over the ring vertically,
@@ -124,6 +136,12 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
       float* x = soa.data() + static_cast<std::size_t>(soa_next % soa_rows) * 3 * Wc;
       float* y = x + Wc;
       float* z = y + Wc;
+#if defined(BINPICK_NORMALS_AVX2)
+      if (wide) {
+        avx2::split_xyz(row->data(), Wc, x, y, z);
+        continue;
+      }
+#endif
       for (std::size_t u = 0; u < Wc; ++u) {
         x[u] = row[u].x();
         y[u] = row[u].y();
@@ -206,6 +224,9 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
       const float* xu = soa_row(v - h, 0);
       const float* yu = soa_row(v - h, 1);
       const float* zu = soa_row(v - h, 2);
+#if defined(BINPICK_NORMALS_AVX2)
+      if (wide) u = avx2::tangents({xc, yc, zc, xd, yd, zd, xu, yu, zu, h, ifx}, u, hi, L);
+#endif
       const __m128 sign = _mm_set1_ps(-0.0f), one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f);
       const __m128 steps = _mm_set1_ps(static_cast<float>(h)), vifx = _mm_set1_ps(ifx);
       const __m128 four = _mm_set1_ps(4.0f), slack = _mm_set1_ps(0.003f);
@@ -251,6 +272,12 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
 #endif
     // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
     float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide) {
+      avx2::box_row(L, W, h, out);
+      return;
+    }
+#endif
     float s[C] = {};
     for (int u = 0; u <= std::min(h, W - 1); ++u)
       for (int k = 0; k < C; ++k) s[k] += L[u * C + k];
@@ -267,6 +294,12 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     horizontal_row(v);
     const float* row = ring_row(v);
     float* a = acc.data();
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide) {
+      avx2::add(a, row, C * Wc);
+      continue;
+    }
+#endif
     for (std::size_t k = 0; k < C * Wc; ++k) a[k] += row[k];
   }
   const float min_count = static_cast<float>((h + 1) * (h + 1));  // a quarter window or more
@@ -275,6 +308,9 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     const Eigen::Vector3f* prow = points + static_cast<std::size_t>(v) * Wc;
     Eigen::Vector3f* nrow = row_out(v);
     int u0 = 0;
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide) u0 = avx2::normals_row(a, prow->data(), W, min_count, nrow->data());
+#endif
 #if defined(__SSE2__)
     // Four pixels at a time, in Eigen's order of operations for cross(), norm() (x² + (y² + z²)),
     // the division and dot(), so the normals are the same as the scalar loop's below.
@@ -328,6 +364,14 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     const int add = v + h + 1, sub = v - h;
     float* am = acc.data();
     if (add < H) horizontal_row(add);
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide) {
+      if (add < H && sub >= 0) avx2::slide(am, ring_row(sub), ring_row(add), C * Wc);
+      else if (add < H) avx2::add(am, ring_row(add), C * Wc);
+      else if (sub >= 0) avx2::sub(am, ring_row(sub), C * Wc);
+      continue;
+    }
+#endif
     if (add < H && sub >= 0) {
       const float* s = ring_row(sub);
       const float* e = ring_row(add);
@@ -363,12 +407,21 @@ void compute_binned_normals(const Cloud& full, const CameraIntrinsics& K, int h,
   // Two full-resolution rows of normals: a cell row is binned as soon as its lower row is done.
   static thread_local std::vector<Eigen::Vector3f> pair_rows;
   pair_rows.resize(2 * FW);
+  [[maybe_unused]] const bool wide = use_avx2();
   const auto bin_row = [&](int v) {
     const Eigen::Vector3f* r0 = full.points.data() + static_cast<std::size_t>(2 * v) * FW;
     const Eigen::Vector3f* r1 = r0 + FW;
     const Eigen::Vector3f* n0 = pair_rows.data();
     const Eigen::Vector3f* n1 = n0 + FW;
-    for (int u = 0; u < W; ++u) {
+    int u = 0;
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide) {
+      const std::size_t c0 = static_cast<std::size_t>(v) * W;
+      u = avx2::bin_row(r0->data(), r1->data(), n0->data(), n1->data(), W, ifx, out.points[c0].data(),
+                        out.normals[c0].data());
+    }
+#endif
+    for (; u < W; ++u) {
       const Eigen::Vector3f* q[4] = {r0 + 2 * u, r0 + 2 * u + 1, r1 + 2 * u, r1 + 2 * u + 1};
       const Eigen::Vector3f* qn[4] = {n0 + 2 * u, n0 + 2 * u + 1, n1 + 2 * u, n1 + 2 * u + 1};
       float zmin = std::numeric_limits<float>::infinity();

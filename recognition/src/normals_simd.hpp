@@ -1,0 +1,47 @@
+// AVX2 builds of the hot loops of the normal estimation (normals.cpp), run when simd_level() allows:
+// eight pixels where the SSE2 loops do four, with the same IEEE operations in the same order in every
+// lane (never FMA), so each gives the SSE2 loop's bits and the portable path stays the reference.
+#pragma once
+
+#include <cstddef>
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define BINPICK_NORMALS_AVX2 1
+#endif
+
+namespace binpick::recognition::detail::avx2 {
+
+/// n points (x, y, z triples) split into x, y and z planes.
+void split_xyz(const float* xyz, std::size_t n, float* x, float* y, float* z);
+
+/// The x, y, z planes of an image row (c) and of the rows `h` below (d) and above (up) it, for the
+/// tangents of its inner pixels (those with all four neighbours `h` away inside the image).
+struct TangentRows {
+  const float *xc, *yc, *zc, *xd, *yd, *zd, *xu, *yu, *zu;
+  int h;
+  float ifx;
+};
+
+/// Tangents of pixels u.. eight at a time, up to hi, into L (eight channels a pixel: du xyz, dv xyz,
+/// du count, dv count). Returns the first pixel not done.
+int tangents(const TangentRows& rows, int u, int hi, float* L);
+
+/// out[u] = sum of L[u-h..u+h] (inside the row) for W eight-channel pixels, as a sliding sum.
+void box_row(const float* L, int W, int h, float* out);
+
+/// a = (a - s) + e, a += e and a -= s over n floats.
+void slide(float* a, const float* s, const float* e, std::size_t n);
+void add(float* a, const float* e, std::size_t n);
+void sub(float* a, const float* s, std::size_t n);
+
+/// Unit normals (NaN where undefined) of a row's pixels 0.. eight at a time from the box sums `a`
+/// and the points (x, y, z triples). Returns the first pixel not done.
+int normals_row(const float* a, const float* points_xyz, int W, float min_count, float* normals_xyz);
+
+/// One row of 2×2 cells from two rows of points and their normals (x, y, z triples), `cells`
+/// cells from cell 0 eight at a time: the cell's point and normal as compute_binned_normals()
+/// defines them. Returns the first cell not done.
+int bin_row(const float* r0, const float* r1, const float* n0, const float* n1, int cells, float ifx,
+            float* points_xyz, float* normals_xyz);
+
+}  // namespace binpick::recognition::detail::avx2
