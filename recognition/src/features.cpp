@@ -136,16 +136,26 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
       run_count = count[id];
     }
   };
+  // The points are recomputed from the depths as back_project() computed them (the same float
+  // operations, so the same bits): a third of the memory traffic of reading the cloud again.
+  const float ifx = static_cast<float>(1.0 / intrinsics.fx), ify = static_cast<float>(1.0 / intrinsics.fy);
+  const float cxf = static_cast<float>(intrinsics.cx), cyf = static_cast<float>(intrinsics.cy);
+  static thread_local std::vector<float> ray_x;
+  ray_x.resize(static_cast<std::size_t>(2 * BW));
+  for (int u = 0; u < 2 * BW; ++u) ray_x[u] = (static_cast<float>(u) - cxf) * ifx;
   for (int v = 0; v < 2 * BH; ++v) {
     const int* crow = cells.data() + static_cast<std::size_t>(v / 2) * BW;
     int* row = out.region.data() + static_cast<std::size_t>(v) * W;
-    const Eigen::Vector3f* pts = cloud.points.data() + static_cast<std::size_t>(v) * W;
+    const float* zrow = depth.depth.data() + static_cast<std::size_t>(v) * W;
+    const float yv = (static_cast<float>(v) - cyf) * ify;
     // Cell by cell: a cell without a label skips both its pixels of this row.
     for (int b = 0; b < BW; ++b) {
       const int id = crow[b];
       if (id < 0) continue;
       for (int u = 2 * b; u < 2 * b + 2; ++u) {
-        const Eigen::Vector3f& q = pts[u];
+        const float z = zrow[u];
+        if (!(std::isfinite(z) && z > 0.0f)) continue;  // a hole: back_project() gave NaN
+        const Eigen::Vector3f q(ray_x[u] * z, yv * z, z);
         float e;
         if (id < P) {
           e = pn[id].dot(q) - pd[id];
@@ -153,7 +163,7 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
           const Eigen::Vector3f w = q - cc[id - P];
           e = (w - w.dot(ca[id - P]) * ca[id - P]).norm() - cr[id - P];
         }
-        if (!(std::abs(e) < tol)) continue;  // also a missing pixel (NaN)
+        if (!(std::abs(e) < tol)) continue;
         row[u] = id;
         if (id != run_id) switch_to(id);
         run_ss += static_cast<double>(e) * e;
