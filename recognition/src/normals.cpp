@@ -212,6 +212,10 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     const bool inner_row = up != nullptr && down != nullptr;
     const int lo = inner_row ? std::min(h, W) : W;
     const int hi = inner_row ? std::max(lo, W - h) : W;
+    float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
+#if defined(BINPICK_NORMALS_AVX2)
+    avx2::BoxChain chain;
+#endif
     int u = 0;
     for (; u < lo; ++u) pixel(u);
     if (hi - lo >= 4) {
@@ -225,7 +229,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
       const float* yu = soa_row(v - h, 1);
       const float* zu = soa_row(v - h, 2);
 #if defined(BINPICK_NORMALS_AVX2)
-      if (wide) u = avx2::tangents({xc, yc, zc, xd, yd, zd, xu, yu, zu, h, ifx}, u, hi, L);
+      if (wide) u = avx2::tangents_boxed({xc, yc, zc, xd, yd, zd, xu, yu, zu, h, ifx}, u, hi, W, L, out, chain);
 #endif
       const __m128 sign = _mm_set1_ps(-0.0f), one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f);
       const __m128 steps = _mm_set1_ps(static_cast<float>(h)), vifx = _mm_set1_ps(ifx);
@@ -268,16 +272,16 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     }
     for (; u < W; ++u) pixel(u);
 #else
+    float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
     for (int u = 0; u < W; ++u) pixel(u);
 #endif
-    // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
-    float* out = ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc;
 #if defined(BINPICK_NORMALS_AVX2)
     if (wide) {
-      avx2::box_row(L, W, h, out);
+      avx2::box_finish(L, W, h, out, chain);
       return;
     }
 #endif
+    // The eight channels of a pixel are adjacent, so they slide together as two SIMD vectors.
     float s[C] = {};
     for (int u = 0; u <= std::min(h, W - 1); ++u)
       for (int k = 0; k < C; ++k) s[k] += L[u * C + k];

@@ -135,14 +135,46 @@ BINPICK_AVX2 int tangents(const TangentRows& r, int u, int hi, float* L) {
   return u;
 }
 
-BINPICK_AVX2 void box_row(const float* L, int W, int h, float* out) {
-  __m256 s = _mm256_setzero_ps();
-  for (int u = 0; u <= h && u < W; ++u) s = _mm256_add_ps(s, _mm256_loadu_ps(L + 8 * u));
-  for (int u = 0; u < W; ++u) {
+namespace {
+
+// Advances `chain` (running sum s) while the tangents it needs are in L[0..ready).
+BINPICK_AVX2 inline void box_advance(const float* L, int W, int h, float* out, BoxChain& chain, __m256& s,
+                                     int ready) {
+  if (!chain.started) {
+    const int first = h < W - 1 ? h : W - 1;
+    if (ready <= first) return;
+    s = _mm256_setzero_ps();
+    for (int u = 0; u <= first; ++u) s = _mm256_add_ps(s, _mm256_loadu_ps(L + 8 * u));
+    chain.started = true;
+  }
+  int u = chain.u;
+  for (; u < W; ++u) {
+    const int e = u + h + 1;
+    if (e < W && e >= ready) break;
     _mm256_storeu_ps(out + 8 * u, s);
-    if (u + h + 1 < W) s = _mm256_add_ps(s, _mm256_loadu_ps(L + 8 * (u + h + 1)));
+    if (e < W) s = _mm256_add_ps(s, _mm256_loadu_ps(L + 8 * e));
     if (u - h >= 0) s = _mm256_sub_ps(s, _mm256_loadu_ps(L + 8 * (u - h)));
   }
+  chain.u = u;
+}
+
+}  // namespace
+
+BINPICK_AVX2 int tangents_boxed(const TangentRows& r, int u, int hi, int W, float* L, float* out, BoxChain& chain) {
+  __m256 s = _mm256_loadu_ps(chain.s);
+  box_advance(L, W, r.h, out, chain, s, u);
+  while (u + 8 <= hi) {
+    u = tangents(r, u, u + 8, L);
+    box_advance(L, W, r.h, out, chain, s, u);
+  }
+  _mm256_storeu_ps(chain.s, s);
+  return u;
+}
+
+BINPICK_AVX2 void box_finish(const float* L, int W, int h, float* out, BoxChain& chain) {
+  __m256 s = _mm256_loadu_ps(chain.s);
+  box_advance(L, W, h, out, chain, s, W);
+  _mm256_storeu_ps(chain.s, s);
 }
 
 BINPICK_AVX2 void slide(float* a, const float* s, const float* e, std::size_t n) {

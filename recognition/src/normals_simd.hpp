@@ -26,8 +26,19 @@ struct TangentRows {
 /// du count, dv count). Returns the first pixel not done.
 int tangents(const TangentRows& rows, int u, int hi, float* L);
 
-/// out[u] = sum of L[u-h..u+h] (inside the row) for W eight-channel pixels, as a sliding sum.
-void box_row(const float* L, int W, int h, float* out);
+/// The horizontal box sum out[u] = L[u-h] + .. + L[u+h] (inside the row) of eight-channel pixels,
+/// as normals.cpp's sliding sum, under way: out[0..u) are done, s is the running sum.
+struct BoxChain {
+  float s[8] = {};
+  int u = 0;
+  bool started = false;
+};
+
+/// tangents() fused with the sliding sum: after each eight pixels the sliding sum advances as far as
+/// the tangents allow, so its chain of dependent additions overlaps the tangent arithmetic.
+/// L[0..u) must be done. box_finish() completes the row once every pixel's tangents are in L.
+int tangents_boxed(const TangentRows& rows, int u, int hi, int W, float* L, float* out, BoxChain& chain);
+void box_finish(const float* L, int W, int h, float* out, BoxChain& chain);
 
 /// a = (a - s) + e, a += e and a -= s over n floats.
 void slide(float* a, const float* s, const float* e, std::size_t n);
