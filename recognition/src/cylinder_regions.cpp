@@ -1,7 +1,9 @@
 // Cylindrical regions from the pixels the planes left: connected sets whose normals turn smoothly;
 // the axis is the direction all normals are perpendicular to (smallest eigenvector of their
 // scatter), radius and axis position come from a circle fit in the plane ⊥ axis.
+#include "features_avx2.hpp"
 #include "features_detail.hpp"
+#include "simd_level.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -99,6 +101,11 @@ bool normals_axis(const Cloud& cloud, const std::vector<int>& px, Eigen::Vector3
 // position (2 DoF) and the radius. Returns false when it diverges.
 bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vector3d& axis, Eigen::Vector3d& c,
                      double& r) {
+#if defined(BINPICK_FEATURES_AVX2)
+  const bool wide = simd_level() >= SimdLevel::kAvx2;
+#else
+  constexpr bool wide = false;
+#endif
   using Vector5d = Eigen::Matrix<double, 5, 1>;
   using Matrix5d = Eigen::Matrix<double, 5, 5>;
   for (int it = 0; it < 10; ++it) {
@@ -112,7 +119,14 @@ bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vect
     double g[5] = {};
     const double ax = axis.x(), ay = axis.y(), az = axis.z();
     const double b1x = a1.x(), b1y = a1.y(), b1z = a1.z(), b2x = a2.x(), b2y = a2.y(), b2z = a2.z();
-    for (int i : px) {
+#if defined(BINPICK_FEATURES_AVX2)
+    if (wide)
+      avx2::cylinder_normal_equations(cloud.points.data()->data(), px.data(), px.size(), axis.data(), a1.data(),
+                                      a2.data(), c.data(), r, A, g);
+#endif
+    const std::size_t scalar_points = wide ? 0 : px.size();  // the portable loop, when it runs
+    for (std::size_t q = 0; q < scalar_points; ++q) {
+      const int i = px[q];
       const Eigen::Vector3f& p = cloud.points[i];
       const double wx = p.x() - c.x(), wy = p.y() - c.y(), wz = p.z() - c.z();
       const double wa = wx * ax + wy * ay + wz * az;
