@@ -98,6 +98,58 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
 
 namespace {
 
+// The tangents of pixel u of a row (its points; `up` and `down`: the rows h above and below, null
+// past the border) into L's eight channels.
+inline void pixel_tangents(const Eigen::Vector3f* row, const Eigen::Vector3f* up, const Eigen::Vector3f* down, int W,
+                           int h, float ifx, float* L, int u) {
+  constexpr int C = 8;
+  // A tangent over `h` pixels each way, one-sided next to a jump or a hole so normals reach
+  // up to an object's silhouette. A missing point has z = NaN, which fails every |Δz| < tol
+  // test (tol is NaN too at a missing pixel), so no separate validity test is needed.
+  const Eigen::Vector3f& p = row[u];
+  const float z = p.z();
+  const float tol = jump_tolerance(z, ifx, h);
+  // Central difference to the neighbours `plus` and `minus` (null past the border), doubled
+  // when only one side is usable; t = 3 tangent floats, valid = the count channel.
+#if defined(__SSE2__)
+  // One SIMD vector per tangent (x, y, z, 0): the same products and differences as the
+  // scalar form below, lane by lane. The du store's 4th lane lands on dv's first channel and
+  // the dv store's on the du count, both written afterwards.
+  const __m128 P = load3(p);
+  const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, bool& any) {
+    const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
+    const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
+    const __m128 a = okp ? load3(*plus) : P;
+    const __m128 b = okm ? load3(*minus) : P;
+    any = okp || okm;
+    const __m128 sc = _mm_set1_ps(okp && okm ? 1.0f : 2.0f);
+    return any ? _mm_mul_ps(sc, _mm_sub_ps(a, b)) : _mm_setzero_ps();
+  };
+  bool any_u = false, any_v = false;
+  const __m128 tu = tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, any_u);
+  const __m128 tv = tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, any_v);
+  _mm_storeu_ps(&L[u * C + 0], tu);
+  _mm_storeu_ps(&L[u * C + 3], tv);
+  L[u * C + 6] = any_u ? 1.0f : 0.0f;
+  L[u * C + 7] = any_v ? 1.0f : 0.0f;
+#else
+  const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, float* t, float& valid) {
+    const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
+    const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
+    const Eigen::Vector3f& a = okp ? *plus : p;
+    const Eigen::Vector3f& b = okm ? *minus : p;
+    const bool any = okp || okm;
+    const float sc = okp && okm ? 1.0f : 2.0f;
+    t[0] = any ? sc * (a.x() - b.x()) : 0.0f;
+    t[1] = any ? sc * (a.y() - b.y()) : 0.0f;
+    t[2] = any ? sc * (a.z() - b.z()) : 0.0f;
+    valid = any ? 1.0f : 0.0f;
+  };
+  tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, &L[u * C + 0], L[u * C + 6]);
+  tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, &L[u * C + 3], L[u * C + 7]);
+#endif
+}
+
 // The normals of the organized cloud row by row: row_out(v) gives where row v's W normals go and
 // row_done(v) is called once they are there, so a consumer (the 2×2 binning) can use each row
 // while it is in cache instead of a full-image normal buffer.
@@ -114,16 +166,18 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
   // dv xyz, du count, dv count) are adjacent.
   constexpr int C = 8;
   const std::size_t Wc = static_cast<std::size_t>(W);
-  const int ring_rows = 2 * h + 2;
-  static thread_local std::vector<float> line, ring, acc;  // reused between frames (see features.cpp)
+  // The AVX2 path filters two rows at a time (their sliding sums overlap), one more ring row.
+  const int ring_rows = 2 * h + 2 + (wide ? 1 : 0);
+  static thread_local std::vector<float> line, line2, ring, acc;  // reused between frames (see features.cpp)
   line.assign(C * Wc, 0.0f);
+  if (wide) line2.assign(C * Wc, 0.0f);
   ring.resize(static_cast<std::size_t>(ring_rows) * C * Wc);
   acc.assign(C * Wc, 0.0f);
   const Eigen::Vector3f* points = cloud.points.data();
 #if defined(__SSE2__)
   // The rows' x, y and z planes for the four-pixel path of horizontal_row(): rows v-h, v and v+h,
   // each split once, in a ring of 2h+1 rows.
-  const int soa_rows = 2 * h + 1;
+  const int soa_rows = 2 * h + 1 + (wide ? 1 : 0);
   static thread_local std::vector<float> soa;
   soa.resize(static_cast<std::size_t>(soa_rows) * 3 * Wc);
   int soa_next = 0;  // the next row to split
@@ -158,53 +212,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     const Eigen::Vector3f* row = points + static_cast<std::size_t>(v) * Wc;
     const Eigen::Vector3f* up = v - h >= 0 ? row - static_cast<std::size_t>(h) * Wc : nullptr;
     const Eigen::Vector3f* down = v + h < H ? row + static_cast<std::size_t>(h) * Wc : nullptr;
-    const auto pixel = [&](int u) {
-      // A tangent over `h` pixels each way, one-sided next to a jump or a hole so normals reach
-      // up to an object's silhouette. A missing point has z = NaN, which fails every |Δz| < tol
-      // test (tol is NaN too at a missing pixel), so no separate validity test is needed.
-      const Eigen::Vector3f& p = row[u];
-      const float z = p.z();
-      const float tol = jump_tolerance(z, ifx, h);
-      // Central difference to the neighbours `plus` and `minus` (null past the border), doubled
-      // when only one side is usable; t = 3 tangent floats, valid = the count channel.
-#if defined(__SSE2__)
-      // One SIMD vector per tangent (x, y, z, 0): the same products and differences as the
-      // scalar form below, lane by lane. The du store's 4th lane lands on dv's first channel and
-      // the dv store's on the du count, both written afterwards.
-      const __m128 P = load3(p);
-      const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, bool& any) {
-        const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
-        const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
-        const __m128 a = okp ? load3(*plus) : P;
-        const __m128 b = okm ? load3(*minus) : P;
-        any = okp || okm;
-        const __m128 sc = _mm_set1_ps(okp && okm ? 1.0f : 2.0f);
-        return any ? _mm_mul_ps(sc, _mm_sub_ps(a, b)) : _mm_setzero_ps();
-      };
-      bool any_u = false, any_v = false;
-      const __m128 tu = tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, any_u);
-      const __m128 tv = tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, any_v);
-      _mm_storeu_ps(&L[u * C + 0], tu);
-      _mm_storeu_ps(&L[u * C + 3], tv);
-      L[u * C + 6] = any_u ? 1.0f : 0.0f;
-      L[u * C + 7] = any_v ? 1.0f : 0.0f;
-#else
-      const auto tangent = [&](const Eigen::Vector3f* plus, const Eigen::Vector3f* minus, float* t, float& valid) {
-        const bool okp = plus != nullptr && std::abs(plus->z() - z) < tol;
-        const bool okm = minus != nullptr && std::abs(z - minus->z()) < tol;
-        const Eigen::Vector3f& a = okp ? *plus : p;
-        const Eigen::Vector3f& b = okm ? *minus : p;
-        const bool any = okp || okm;
-        const float sc = okp && okm ? 1.0f : 2.0f;
-        t[0] = any ? sc * (a.x() - b.x()) : 0.0f;
-        t[1] = any ? sc * (a.y() - b.y()) : 0.0f;
-        t[2] = any ? sc * (a.z() - b.z()) : 0.0f;
-        valid = any ? 1.0f : 0.0f;
-      };
-      tangent(u + h < W ? row + u + h : nullptr, u - h >= 0 ? row + u - h : nullptr, &L[u * C + 0], L[u * C + 6]);
-      tangent(down != nullptr ? down + u : nullptr, up != nullptr ? up + u : nullptr, &L[u * C + 3], L[u * C + 7]);
-#endif
-    };
+    const auto pixel = [&](int u) { pixel_tangents(row, up, down, W, h, ifx, L, u); };
 #if defined(__SSE2__)
     // Inside the image (all four neighbours exist), four pixels at a time on the rows' x, y, z
     // planes: the same comparisons, selections, differences and products as pixel(), lane by
@@ -294,6 +302,39 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     }
   };
   const auto ring_row = [&](int v) { return ring.data() + static_cast<std::size_t>(v % ring_rows) * C * Wc; };
+#if defined(BINPICK_NORMALS_AVX2)
+  // Rows v and v + 1, both inside the image by h rows: horizontal_row() for each, with their two
+  // chains of dependent additions (the sliding sums) interleaved so they overlap.
+  const auto pair_inner = [&](int v) { return v - h >= 0 && v + 1 + h < H && W - h - std::min(h, W) >= 8; };
+  const auto horizontal_pair = [&](int v) {
+    soa_until(v + 1 + h);
+    const auto tangent_rows = [&](int r) {
+      return avx2::TangentRows{soa_row(r, 0),     soa_row(r, 1),     soa_row(r, 2),     soa_row(r + h, 0),
+                               soa_row(r + h, 1), soa_row(r + h, 2), soa_row(r - h, 0), soa_row(r - h, 1),
+                               soa_row(r - h, 2), h,                 ifx};
+    };
+    const Eigen::Vector3f* row_a = points + static_cast<std::size_t>(v) * Wc;
+    const Eigen::Vector3f* row_b = row_a + Wc;
+    const std::size_t hw = static_cast<std::size_t>(h) * Wc;
+    float* La = line.data();
+    float* Lb = line2.data();
+    const int lo = std::min(h, W), hi = std::max(lo, W - h);
+    int u = 0;
+    for (; u < lo; ++u) {
+      pixel_tangents(row_a, row_a - hw, row_a + hw, W, h, ifx, La, u);
+      pixel_tangents(row_b, row_b - hw, row_b + hw, W, h, ifx, Lb, u);
+    }
+    avx2::BoxChain ca, cb;
+    u = avx2::tangents_boxed2(tangent_rows(v), tangent_rows(v + 1), u, hi, W, La, Lb, ring_row(v), ring_row(v + 1), ca,
+                              cb);
+    for (; u < W; ++u) {
+      pixel_tangents(row_a, row_a - hw, row_a + hw, W, h, ifx, La, u);
+      pixel_tangents(row_b, row_b - hw, row_b + hw, W, h, ifx, Lb, u);
+    }
+    avx2::box_finish2(La, Lb, W, h, ring_row(v), ring_row(v + 1), ca, cb);
+  };
+  int produced = h;  // the last row filtered
+#endif
   for (int v = 0; v <= std::min(h, H - 1); ++v) {
     horizontal_row(v);
     const float* row = ring_row(v);
@@ -367,15 +408,24 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     // a ring of 2h+2), so `add` is filtered first.
     const int add = v + h + 1, sub = v - h;
     float* am = acc.data();
-    if (add < H) horizontal_row(add);
 #if defined(BINPICK_NORMALS_AVX2)
     if (wide) {
+      if (add < H && add > produced) {
+        if (pair_inner(add)) {
+          horizontal_pair(add);
+          produced = add + 1;
+        } else {
+          horizontal_row(add);
+          produced = add;
+        }
+      }
       if (add < H && sub >= 0) avx2::slide(am, ring_row(sub), ring_row(add), C * Wc);
       else if (add < H) avx2::add(am, ring_row(add), C * Wc);
       else if (sub >= 0) avx2::sub(am, ring_row(sub), C * Wc);
       continue;
     }
 #endif
+    if (add < H) horizontal_row(add);
     if (add < H && sub >= 0) {
       const float* s = ring_row(sub);
       const float* e = ring_row(add);

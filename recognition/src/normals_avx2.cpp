@@ -177,6 +177,64 @@ BINPICK_AVX2 void box_finish(const float* L, int W, int h, float* out, BoxChain&
   _mm256_storeu_ps(chain.s, s);
 }
 
+namespace {
+
+// box_advance() of two rows' chains, which advance in step (same width, same readiness).
+BINPICK_AVX2 inline void box_advance2(const float* La, const float* Lb, int W, int h, float* outa, float* outb,
+                                      BoxChain& ca, BoxChain& cb, __m256& sa, __m256& sb, int ready) {
+  if (!ca.started) {
+    const int first = h < W - 1 ? h : W - 1;
+    if (ready <= first) return;
+    sa = _mm256_setzero_ps();
+    sb = _mm256_setzero_ps();
+    for (int u = 0; u <= first; ++u) {
+      sa = _mm256_add_ps(sa, _mm256_loadu_ps(La + 8 * u));
+      sb = _mm256_add_ps(sb, _mm256_loadu_ps(Lb + 8 * u));
+    }
+    ca.started = cb.started = true;
+  }
+  int u = ca.u;
+  for (; u < W; ++u) {
+    const int e = u + h + 1;
+    if (e < W && e >= ready) break;
+    _mm256_storeu_ps(outa + 8 * u, sa);
+    _mm256_storeu_ps(outb + 8 * u, sb);
+    if (e < W) {
+      sa = _mm256_add_ps(sa, _mm256_loadu_ps(La + 8 * e));
+      sb = _mm256_add_ps(sb, _mm256_loadu_ps(Lb + 8 * e));
+    }
+    if (u - h >= 0) {
+      sa = _mm256_sub_ps(sa, _mm256_loadu_ps(La + 8 * (u - h)));
+      sb = _mm256_sub_ps(sb, _mm256_loadu_ps(Lb + 8 * (u - h)));
+    }
+  }
+  ca.u = cb.u = u;
+}
+
+}  // namespace
+
+BINPICK_AVX2 int tangents_boxed2(const TangentRows& a, const TangentRows& b, int u, int hi, int W, float* La,
+                                 float* Lb, float* outa, float* outb, BoxChain& ca, BoxChain& cb) {
+  __m256 sa = _mm256_loadu_ps(ca.s), sb = _mm256_loadu_ps(cb.s);
+  box_advance2(La, Lb, W, a.h, outa, outb, ca, cb, sa, sb, u);
+  while (u + 8 <= hi) {
+    tangents(a, u, u + 8, La);
+    u = tangents(b, u, u + 8, Lb);
+    box_advance2(La, Lb, W, a.h, outa, outb, ca, cb, sa, sb, u);
+  }
+  _mm256_storeu_ps(ca.s, sa);
+  _mm256_storeu_ps(cb.s, sb);
+  return u;
+}
+
+BINPICK_AVX2 void box_finish2(const float* La, const float* Lb, int W, int h, float* outa, float* outb, BoxChain& ca,
+                              BoxChain& cb) {
+  __m256 sa = _mm256_loadu_ps(ca.s), sb = _mm256_loadu_ps(cb.s);
+  box_advance2(La, Lb, W, h, outa, outb, ca, cb, sa, sb, W);
+  _mm256_storeu_ps(ca.s, sa);
+  _mm256_storeu_ps(cb.s, sb);
+}
+
 BINPICK_AVX2 void slide(float* a, const float* s, const float* e, std::size_t n) {
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8)

@@ -40,6 +40,12 @@ struct BoxChain {
 int tangents_boxed(const TangentRows& rows, int u, int hi, int W, float* L, float* out, BoxChain& chain);
 void box_finish(const float* L, int W, int h, float* out, BoxChain& chain);
 
+/// tangents_boxed() and box_finish() for two rows at once (tangents into La and Lb, sums into
+/// outa and outb), their sliding sums advancing side by side.
+int tangents_boxed2(const TangentRows& a, const TangentRows& b, int u, int hi, int W, float* La, float* Lb, float* outa,
+                    float* outb, BoxChain& ca, BoxChain& cb);
+void box_finish2(const float* La, const float* Lb, int W, int h, float* outa, float* outb, BoxChain& ca, BoxChain& cb);
+
 /// a = (a - s) + e, a += e and a -= s over n floats.
 void slide(float* a, const float* s, const float* e, std::size_t n);
 void add(float* a, const float* e, std::size_t n);
