@@ -334,6 +334,17 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     avx2::box_finish2(La, Lb, W, h, ring_row(v), ring_row(v + 1), ca, cb);
   };
   int produced = h;  // the last row filtered
+  // Filters row `add` (and the next, when a pair fits) unless that is done.
+  const auto produce = [&](int add) {
+    if (add >= H || add <= produced) return;
+    if (pair_inner(add)) {
+      horizontal_pair(add);
+      produced = add + 1;
+    } else {
+      horizontal_row(add);
+      produced = add;
+    }
+  };
 #endif
   for (int v = 0; v <= std::min(h, H - 1); ++v) {
     horizontal_row(v);
@@ -354,7 +365,15 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     Eigen::Vector3f* nrow = row_out(v);
     int u0 = 0;
 #if defined(BINPICK_NORMALS_AVX2)
-    if (wide) u0 = avx2::normals_row(a, prow->data(), W, min_count, nrow->data());
+    // The AVX2 path filters the entering row first (its ring slot is outside this row's window),
+    // so the window slides in the same pass that reads it for the normals.
+    int slid = 0;  // pixels whose sums are slid already
+    if (wide) {
+      produce(v + h + 1);
+      u0 = slid = avx2::normals_row(acc.data(), v - h >= 0 ? ring_row(v - h) : nullptr,
+                                    v + h + 1 < H ? ring_row(v + h + 1) : nullptr, prow->data(), W, min_count,
+                                    nrow->data());
+    }
 #endif
 #if defined(__SSE2__)
     // Four pixels at a time, in Eigen's order of operations for cross(), norm() (x² + (y² + z²)),
@@ -410,18 +429,10 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     float* am = acc.data();
 #if defined(BINPICK_NORMALS_AVX2)
     if (wide) {
-      if (add < H && add > produced) {
-        if (pair_inner(add)) {
-          horizontal_pair(add);
-          produced = add + 1;
-        } else {
-          horizontal_row(add);
-          produced = add;
-        }
-      }
-      if (add < H && sub >= 0) avx2::slide(am, ring_row(sub), ring_row(add), C * Wc);
-      else if (add < H) avx2::add(am, ring_row(add), C * Wc);
-      else if (sub >= 0) avx2::sub(am, ring_row(sub), C * Wc);
+      const std::size_t o = static_cast<std::size_t>(slid) * C, n = C * Wc - o;
+      if (add < H && sub >= 0) avx2::slide(am + o, ring_row(sub) + o, ring_row(add) + o, n);
+      else if (add < H) avx2::add(am + o, ring_row(add) + o, n);
+      else if (sub >= 0) avx2::sub(am + o, ring_row(sub) + o, n);
       continue;
     }
 #endif

@@ -255,7 +255,8 @@ BINPICK_AVX2 void sub(float* a, const float* s, std::size_t n) {
   for (; k < n; ++k) a[k] -= s[k];
 }
 
-BINPICK_AVX2 int normals_row(const float* a, const float* points_xyz, int W, float min_count, float* normals_xyz) {
+BINPICK_AVX2 int normals_row(float* a, const float* sub_row, const float* add_row, const float* points_xyz, int W,
+                             float min_count, float* normals_xyz) {
   const __m256 zero = _mm256_setzero_ps(), sign = _mm256_set1_ps(-0.0f);
   const __m256 minc = _mm256_set1_ps(min_count), tiny = _mm256_set1_ps(1e-12f);
   int u = 0;
@@ -263,6 +264,20 @@ BINPICK_AVX2 int normals_row(const float* a, const float* points_xyz, int W, flo
     __m256 c[8];
     const float* q = a + static_cast<std::size_t>(u) * 8;
     for (int k = 0; k < 8; ++k) c[k] = _mm256_loadu_ps(q + 8 * k);
+    // The window's slide for the next row, while these sums are in registers: (a - s) + e.
+    float* qa = a + static_cast<std::size_t>(u) * 8;
+    const std::size_t o = static_cast<std::size_t>(u) * 8;
+    if (sub_row != nullptr && add_row != nullptr) {
+      for (int k = 0; k < 8; ++k)
+        _mm256_storeu_ps(qa + 8 * k, _mm256_add_ps(_mm256_sub_ps(c[k], _mm256_loadu_ps(sub_row + o + 8 * k)),
+                                                   _mm256_loadu_ps(add_row + o + 8 * k)));
+    } else if (add_row != nullptr) {
+      for (int k = 0; k < 8; ++k)
+        _mm256_storeu_ps(qa + 8 * k, _mm256_add_ps(c[k], _mm256_loadu_ps(add_row + o + 8 * k)));
+    } else if (sub_row != nullptr) {
+      for (int k = 0; k < 8; ++k)
+        _mm256_storeu_ps(qa + 8 * k, _mm256_sub_ps(c[k], _mm256_loadu_ps(sub_row + o + 8 * k)));
+    }
     transpose8(c);  // du x, y, z, dv x, y, z and the two counts of the eight pixels
     const __m256 ax = c[0], ay = c[1], az = c[2], bx = c[3], by = c[4], bz = c[5], cu = c[6], cv = c[7];
     const __m256 nx = _mm256_sub_ps(_mm256_mul_ps(ay, bz), _mm256_mul_ps(az, by));

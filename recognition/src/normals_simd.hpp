@@ -52,8 +52,10 @@ void add(float* a, const float* e, std::size_t n);
 void sub(float* a, const float* s, std::size_t n);
 
 /// Unit normals (NaN where undefined) of a row's pixels 0.. eight at a time from the box sums `a`
-/// and the points (x, y, z triples). Returns the first pixel not done.
-int normals_row(const float* a, const float* points_xyz, int W, float min_count, float* normals_xyz);
+/// and the points (x, y, z triples), each pixel's sums then slid to the next row's window as
+/// slide(), add() or sub() would (sub_row, add_row: null when absent). Returns the first pixel not done.
+int normals_row(float* a, const float* sub_row, const float* add_row, const float* points_xyz, int W, float min_count,
+                float* normals_xyz);
 
 /// One row of 2×2 cells from two rows of points and their normals (x, y, z triples), `cells`
 /// cells from cell 0 eight at a time: the cell's point and normal as compute_binned_normals()
