@@ -64,9 +64,16 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
   cloud.points.resize(n);
   const float ifx = static_cast<float>(1.0 / K.fx), ify = static_cast<float>(1.0 / K.fy);
   const float cx = static_cast<float>(K.cx), cy = static_cast<float>(K.cy);
+  [[maybe_unused]] const bool wide = use_avx2();
   for (int v = 0; v < depth.height; ++v) {
     const float yv = (static_cast<float>(v) - cy) * ify;
     int u0 = 0;
+#if defined(BINPICK_NORMALS_AVX2)
+    if (wide && depth.width > 0) {
+      const std::size_t r = static_cast<std::size_t>(v) * depth.width;
+      u0 = avx2::back_project_row(depth.depth.data() + r, depth.width, cx, ifx, yv, cloud.points[r].data());
+    }
+#endif
 #if defined(__SSE2__)
     // Four pixels at a time: the same products as below, a hole (not finite or not positive)
     // masked to NaN, then transposed to (x, y, z) triples.
@@ -75,7 +82,8 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
       Eigen::Vector3f* prow = cloud.points.data() + static_cast<std::size_t>(v) * depth.width;
       const __m128 zero = _mm_setzero_ps(), vcx = _mm_set1_ps(cx), vifx = _mm_set1_ps(ifx);
       const __m128 vyv = _mm_set1_ps(yv), four = _mm_set1_ps(4.0f);
-      __m128 uf = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
+      __m128 uf = _mm_setr_ps(static_cast<float>(u0), static_cast<float>(u0 + 1), static_cast<float>(u0 + 2),
+                              static_cast<float>(u0 + 3));
       for (; u0 + 4 <= depth.width; u0 += 4, uf = _mm_add_ps(uf, four)) {
         const __m128 z = _mm_loadu_ps(zrow + u0);
         const __m128 ok = _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(z, z), zero), _mm_cmpgt_ps(z, zero));

@@ -100,6 +100,20 @@ BINPICK_AVX2 inline void tangent(const float* xp, const float* yp, const float* 
 
 }  // namespace
 
+BINPICK_AVX2 int back_project_row(const float* zrow, int W, float cx, float ifx, float yv, float* points_xyz) {
+  const __m256 zero = _mm256_setzero_ps(), vcx = _mm256_set1_ps(cx), vifx = _mm256_set1_ps(ifx);
+  const __m256 vyv = _mm256_set1_ps(yv), eight = _mm256_set1_ps(8.0f);
+  __m256 uf = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f);
+  int u = 0;
+  for (; u + 8 <= W; u += 8, uf = _mm256_add_ps(uf, eight)) {
+    const __m256 z = _mm256_loadu_ps(zrow + u);
+    const __m256 ok = _mm256_and_ps(_mm256_cmp_ps(_mm256_sub_ps(z, z), zero, _CMP_EQ_OQ), _mm256_cmp_ps(z, zero, _CMP_GT_OS));
+    store_xyz8(or_nan(ok, _mm256_mul_ps(_mm256_mul_ps(_mm256_sub_ps(uf, vcx), vifx), z)), or_nan(ok, _mm256_mul_ps(vyv, z)),
+               or_nan(ok, z), points_xyz + 3 * static_cast<std::size_t>(u));
+  }
+  return u;
+}
+
 BINPICK_AVX2 void split_xyz(const float* xyz, std::size_t n, float* x, float* y, float* z) {
   std::size_t u = 0;
   for (; u + 8 <= n; u += 8) {

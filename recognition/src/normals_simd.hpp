@@ -11,6 +11,10 @@
 
 namespace binpick::recognition::detail::avx2 {
 
+/// back_project() of a row's pixels 0.. eight at a time: ((u - cx)·ifx·z, yv·z, z), NaN where z is
+/// not finite or not positive, as (x, y, z) triples. Returns the first pixel not done.
+int back_project_row(const float* z, int W, float cx, float ifx, float yv, float* points_xyz);
+
 /// n points (x, y, z triples) split into x, y and z planes.
 void split_xyz(const float* xyz, std::size_t n, float* x, float* y, float* z);
 
