@@ -1,8 +1,9 @@
 // Speed of extract_features() on a synthetic 640×480 bin view: 20 boxes, roofs (wedges) and r 20 mm
 // cylinders on a floor 1 m away, ideal and with 0.5 mm Gaussian range noise. BENCHMARK_MAIN lives
-// in bench_main.cpp (shared with bench_recognize.cpp).
+// in bench_main.cpp (shared with bench_recognize.cpp). BINPICK_SIMD=sse2 runs the portable path.
 #include "binpick/recognition/features.hpp"
 
+#include "../../recognition/src/simd_level.hpp"
 #include "../../tests/recognition/test_features_raycast.hpp"
 
 #include <benchmark/benchmark.h>
@@ -72,6 +73,8 @@ void run(benchmark::State& state, bool noisy) {
   state.counters["total_ms"] = (normals_ms + regions_ms) / n;
   state.counters["planes"] = planes;
   state.counters["cylinders"] = cylinders;
+  // Which vector build ran (0 SSE2, 1 AVX2, 2 AVX-512; BINPICK_SIMD caps it), for comparing runs.
+  state.counters["simd_level"] = static_cast<double>(binpick::recognition::detail::simd_level());
 }
 
 void BM_ExtractFeatures20Ideal(benchmark::State& state) { run(state, false); }
