@@ -22,8 +22,14 @@ SimdLevel cpu_level() {
   return SimdLevel::kSse2;
 }
 
-SimdLevel environment_cap() {
-  const char* v = std::getenv("BINPICK_SIMD");
+std::atomic<int>& cap() {
+  static std::atomic<int> c{static_cast<int>(SimdLevel::kAvx512)};
+  return c;
+}
+
+}  // namespace
+
+SimdLevel parse_simd_cap(const char* v) {
   if (v == nullptr || *v == '\0') return SimdLevel::kAvx512;
   const std::string s(v);
   if (s == "sse2") return SimdLevel::kSse2;
@@ -32,16 +38,9 @@ SimdLevel environment_cap() {
   throw InputError("environment variable BINPICK_SIMD: expected sse2, avx2 or avx512, got '" + s + "'");
 }
 
-std::atomic<int>& cap() {
-  static std::atomic<int> c{static_cast<int>(SimdLevel::kAvx512)};
-  return c;
-}
-
-}  // namespace
-
 SimdLevel simd_level() {
   static const int offered = static_cast<int>(cpu_level());
-  static const int allowed = static_cast<int>(environment_cap());
+  static const int allowed = static_cast<int>(parse_simd_cap(std::getenv("BINPICK_SIMD")));
   int level = offered < allowed ? offered : allowed;
   const int c = cap().load(std::memory_order_relaxed);
   if (c < level) level = c;

@@ -10,6 +10,9 @@ enum class SimdLevel { kSse2 = 0, kAvx2 = 1, kAvx512 = 2 };
 /// BINPICK_SIMD (sse2, avx2 or avx512; another value is an InputError naming it).
 SimdLevel simd_level();
 
+/// The cap a value of BINPICK_SIMD sets: none when null or empty; InputError for an unknown one.
+SimdLevel parse_simd_cap(const char* value);
+
 /// Caps simd_level() for this process (tests and benchmarks compare the paths); kAvx512 lifts it.
 void set_simd_cap(SimdLevel cap);
 

@@ -1,6 +1,10 @@
 #include "../../recognition/src/simd_level.hpp"
 
+#include "binpick/core/error.hpp"
+
 #include <gtest/gtest.h>
+
+#include <string>
 
 namespace binpick::recognition::detail {
 namespace {
@@ -22,6 +26,21 @@ TEST(SimdLevel, CapLowersTheLevelAndScopeRestoresIt) {
 TEST(SimdLevel, CapAtAvx2NeverGivesAvx512) {
   ScopedSimdCap cap(SimdLevel::kAvx2);
   EXPECT_NE(simd_level(), SimdLevel::kAvx512);
+}
+
+TEST(SimdLevel, EnvironmentValuesAndABadOne) {
+  EXPECT_EQ(parse_simd_cap(nullptr), SimdLevel::kAvx512);
+  EXPECT_EQ(parse_simd_cap(""), SimdLevel::kAvx512);
+  EXPECT_EQ(parse_simd_cap("sse2"), SimdLevel::kSse2);
+  EXPECT_EQ(parse_simd_cap("avx2"), SimdLevel::kAvx2);
+  EXPECT_EQ(parse_simd_cap("avx512"), SimdLevel::kAvx512);
+  try {
+    parse_simd_cap("AVX");
+    FAIL() << "no error for an unknown value";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("BINPICK_SIMD"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("'AVX'"), std::string::npos);
+  }
 }
 
 }  // namespace
