@@ -2,7 +2,9 @@
 #include "binpick/recognition/verify.hpp"
 
 #include "binpick/core/error.hpp"
+#include "simd_level.hpp"
 #include "verify_detail.hpp"
+#include "verify_simd.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -43,26 +45,6 @@ struct Projected {
   int u, v;
   double z;
 };
-
-// A sample projected next to a depth edge may round onto the far side of it; only when the whole
-// 3x3 neighbourhood lies beyond the sample does the image really see through the surface.
-bool farther_around(const DepthImage& depth, int u, int v, double z_limit) {
-  if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {  // inside: no bounds to test
-    const float* row = depth.depth.data() + static_cast<std::size_t>(v - 1) * depth.width + (u - 1);
-    for (int dv = 0; dv < 3; ++dv, row += depth.width)
-      for (int du = 0; du < 3; ++du)
-        if (std::isfinite(row[du]) && static_cast<double>(row[du]) <= z_limit) return false;
-    return true;
-  }
-  for (int dv = -1; dv <= 1; ++dv)
-    for (int du = -1; du <= 1; ++du) {
-      const int uu = u + du, vv = v + dv;
-      if (uu < 0 || vv < 0 || uu >= depth.width || vv >= depth.height) continue;
-      const float z = depth.at(uu, vv);
-      if (std::isfinite(z) && static_cast<double>(z) <= z_limit) return false;
-    }
-  return true;
-}
 
 }  // namespace
 
@@ -160,6 +142,15 @@ void group_samples(SurfaceSamples& s) {
     s.groups.push_back(g);
     b = e;
   }
+  // Columns for the vector builds, padded to a whole vector (8 lanes) past the last sample.
+  s.column_count = count;
+  s.column_stride = (count + 15) / 8 * 8;
+  s.columns.assign(6 * s.column_stride, 0.0);
+  for (std::size_t i = 0; i < count; ++i)
+    for (int k = 0; k < 3; ++k) {
+      s.columns[k * s.column_stride + i] = s.p_O[i][k];
+      s.columns[(3 + k) * s.column_stride + i] = s.n_O[i][k];
+    }
 }
 
 DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, const DepthImage& depth,
@@ -174,9 +165,7 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
   // arithmetic and the rounding are those of the plain version, bit for bit (test_verify.cpp holds
   // it and compares count for count).
   const std::size_t count = samples.p_O.size();
-  static thread_local std::vector<Projected> scratch;
-  scratch.resize(count);
-  Projected* out = scratch.data();
+  Projected* out = nullptr;  // the portable path's scratch, below
   const double u_hi = depth.width - 0.5, v_hi = depth.height - 0.5;
   std::size_t kept = 0;
   // One sample posed and projected (uf = fx·x/z + cx, vf likewise), kept when it faces the camera
@@ -216,7 +205,7 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
       inliers += inlier;
       if (inlier && keep_pixels) d.inlier_pixels.push_back(pixel);
       if (finite && !inlier && dz > through_margin &&
-          farther_around(depth, out[k].u, out[k].v, out[k].z + through_margin))
+          detail::farther_around(depth, out[k].u, out[k].v, out[k].z + through_margin))
         ++d.through;
     }
   };
@@ -233,6 +222,59 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
     return g.normal_O.dot(g.centre_O - o) - g.radius - g.cone * (wn + g.radius) > 1e-9 * (1.0 + wn);
   };
   const bool grouped = !samples.groups.empty() && samples.groups.back().end == count;  // else none, or stale
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  const detail::SimdLevel level = detail::simd_level();
+  if (level != detail::SimdLevel::kSse2 && samples.column_count == count && count > 0) {
+    // The runs of samples to test, consecutive groups merged (fewer partial vectors).
+    static thread_local std::vector<std::uint32_t> ranges;
+    ranges.clear();
+    std::size_t tested = 0;
+    if (!grouped) {
+      ranges.insert(ranges.end(), {0u, static_cast<std::uint32_t>(count)});
+      tested = count;
+    } else {
+      for (const SampleGroup& g : samples.groups) {
+        if (faces_away(g)) continue;
+        if (!ranges.empty() && ranges.back() == g.begin)
+          ranges.back() = g.end;
+        else
+          ranges.insert(ranges.end(), {g.begin, g.end});
+        tested += g.end - g.begin;
+      }
+    }
+    detail::SupportKernelArgs a;
+    a.x = samples.columns.data();
+    a.stride = samples.column_stride;
+    a.ranges = ranges.data();
+    a.range_count = ranges.size() / 2;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) a.R[3 * r + c] = R(r, c);
+      a.t[r] = t[r];
+    }
+    a.fx = K.fx;
+    a.fy = K.fy;
+    a.cx = K.cx;
+    a.cy = K.cy;
+    a.depth = &depth;
+    a.inlier_tol = inlier_tol;
+    a.through_margin = through_margin;
+    if (keep_pixels) {
+      d.inlier_pixels.resize(tested + 16);
+      a.pixels = d.inlier_pixels.data();
+    }
+    const detail::SupportCounts c =
+        level == detail::SimdLevel::kAvx512 ? detail::depth_support_avx512(a) : detail::depth_support_avx2(a);
+    d.facing = c.facing;
+    d.measured = c.measured;
+    d.inliers = c.inliers;
+    d.through = c.through;
+    if (keep_pixels) d.inlier_pixels.resize(static_cast<std::size_t>(c.inliers));
+    return d;
+  }
+#endif
+  static thread_local std::vector<Projected> scratch;
+  if (scratch.size() < count) scratch.resize(count);
+  out = scratch.data();
   if (!grouped) {
     project(0, count);
   } else {

@@ -7,7 +7,9 @@
 #include "binpick/core/model_io.hpp"
 #include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
+#include "binpick/recognition/search_samples.hpp"
 
+#include "../../recognition/src/simd_level.hpp"
 #include "../../recognition/src/verify_detail.hpp"
 #include "test_paths.hpp"
 #include "test_features_raycast.hpp"
@@ -193,6 +195,82 @@ TEST(DepthSupport, GroupSkipMatchesAllSamplesOnTheCastingsFacets) {
     }
     EXPECT_GT(skipped_some, 300);  // most poses leave many samples facing away
   }
+}
+
+// The vector builds (AVX2, AVX-512, as the CPU offers) against the portable SSE2 path, field for
+// field and pixel for pixel: the casting's samples (whole, as prefixes of odd lengths, without
+// groups, with stale columns, none at all) on poses across the image and partly outside it, some
+// behind the camera, against a heap with holes; pixels kept and not.
+TEST(DepthSupport, VectorBuildsMatchThePortablePathBitForBit) {
+  const detail::SimdLevel offered = detail::simd_level();
+  if (offered == detail::SimdLevel::kSse2) GTEST_SKIP() << "this CPU (or BINPICK_SIMD) offers no vector build above SSE2";
+  const ObjectModel casting = load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models" / "casting" / "casting.yaml");
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  Rng rng(31);
+  for (int b = 0; b < 12; ++b)
+    scene.boxes.push_back({testing::rot(Eigen::Vector3d(standard_normal(rng), standard_normal(rng), standard_normal(rng)), uniform01(rng)),
+                           Eigen::Vector3d(0.5 * (uniform01(rng) - 0.5), 0.4 * (uniform01(rng) - 0.5), 0.93 + 0.04 * uniform01(rng)),
+                           Eigen::Vector3d(0.04, 0.03, 0.02)});
+  const CameraIntrinsics K;
+  DepthImage depth = test::render(scene, K);
+  for (int k = 0; k < 5000; ++k)
+    depth.at(static_cast<int>(uniform01(rng) * (K.width - 1)), static_cast<int>(uniform01(rng) * (K.height - 1))) =
+        std::numeric_limits<float>::quiet_NaN();
+  std::vector<SurfaceSamples> sets;
+  for (const double spacing : {0.004, 0.008}) {
+    const SurfaceSamples all = sample_surface(casting, spacing);
+    sets.push_back(all);
+    SurfaceSamples ungrouped = all;
+    ungrouped.groups.clear();
+    sets.push_back(ungrouped);
+    // A search's subset: odd runs between the skipped samples.
+    sets.push_back(samples_for_search(all, testing::make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.95}), Eigen::Vector3d::Zero(),
+                                      0.1, 0.01));
+  }
+  for (const std::size_t n : {0, 1, 3, 5, 7, 8, 9, 15, 17, 63, 65, 129}) {
+    SurfaceSamples prefix;
+    prefix.spacing = sets[0].spacing;
+    prefix.p_O.assign(sets[0].p_O.begin(), sets[0].p_O.begin() + static_cast<std::ptrdiff_t>(n));
+    prefix.n_O.assign(sets[0].n_O.begin(), sets[0].n_O.begin() + static_cast<std::ptrdiff_t>(n));
+    group_samples(prefix);
+    sets.push_back(prefix);
+  }
+  SurfaceSamples stale = sets[0];  // a sample added without regrouping: columns and groups stale
+  stale.p_O.push_back(Eigen::Vector3d(0.01, 0.0, 0.02));
+  stale.n_O.push_back(Eigen::Vector3d::UnitZ());
+  sets.push_back(stale);
+  sets.emplace_back();  // no samples, never grouped
+  long long mismatches = 0, inliers = 0, through = 0, outside = 0, compared = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const Eigen::Vector3d c(0.9 * (uniform01(rng) - 0.5), 0.7 * (uniform01(rng) - 0.5), trial % 40 == 0 ? 0.01 : 0.9 + 0.1 * uniform01(rng));
+    const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+    const Pose X = testing::make_pose(testing::rot(axis, M_PI * uniform01(rng)), c);
+    const bool keep = trial % 3 != 0;
+    for (const SurfaceSamples& s : sets) {
+      DepthSupport want;
+      {
+        detail::ScopedSimdCap portable(detail::SimdLevel::kSse2);
+        want = depth_support(s, X, depth, K, 0.004, 0.005, keep);
+      }
+      for (const detail::SimdLevel level : {detail::SimdLevel::kAvx2, detail::SimdLevel::kAvx512}) {
+        if (static_cast<int>(level) > static_cast<int>(offered)) continue;
+        detail::ScopedSimdCap cap(level);
+        const DepthSupport got = depth_support(s, X, depth, K, 0.004, 0.005, keep);
+        mismatches += got.facing != want.facing || got.measured != want.measured || got.inliers != want.inliers ||
+                      got.through != want.through || got.inlier_pixels != want.inlier_pixels;
+        ++compared;
+      }
+      inliers += want.inliers;
+      through += want.through;
+      outside += want.facing > 0 && want.facing < static_cast<int>(s.p_O.size()) / 4;
+      EXPECT_EQ(want.inlier_pixels.size(), keep ? static_cast<std::size_t>(want.inliers) : 0u);
+    }
+  }
+  EXPECT_EQ(mismatches, 0) << "of " << compared << " comparisons";
+  EXPECT_GT(inliers, 10000);  // the poses exercised every branch
+  EXPECT_GT(through, 1000);
+  EXPECT_GT(outside, 100);
 }
 
 TEST(RecognizeWithDepth, OneDetectionPerObjectAndNoneContradicted) {

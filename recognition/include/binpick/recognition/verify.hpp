@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -34,10 +35,17 @@ struct SurfaceSamples {
   std::vector<Eigen::Vector3d> n_O;
   double spacing = 0.0;
   std::vector<SampleGroup> groups;
+  /// The same samples as columns for the vector builds of depth_support(): x, y, z of p_O, then of
+  /// n_O, each `column_stride` long (zero-padded so a full vector load past the last sample stays
+  /// inside). Filled by group_samples(); used only while column_count == p_O.size() (else the
+  /// portable path runs), so a set changed afterwards must be grouped again, like `groups`.
+  std::vector<double> columns;
+  std::size_t column_count = 0, column_stride = 0;
 };
 
 /// Fills s.groups: runs of at most 64 consecutive samples whose normals lie within about 0.25 rad
-/// of the run's first and points within 4 cm of it (a face or a few facets of a curved one).
+/// of the run's first and points within 4 cm of it (a face or a few facets of a curved one); and
+/// s.columns.
 void group_samples(SurfaceSamples& s);
 
 /// Throws InputError unless spacing > 0. A model without a mesh gives its boundary box's faces.

@@ -1,0 +1,125 @@
+// depth_support() four samples at a time (AVX2): posed, projected, rounded and read in one pass, the
+// depths gathered under the mask of the samples that face the camera inside the image.
+// No fused multiply-add: the products and sums are those of the SSE2 path in the same order
+// (verify_detail.hpp); the target has no FMA and contraction is off for this file besides.
+#pragma GCC optimize("fp-contract=off")
+
+#include "verify_simd.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+
+namespace binpick::recognition::detail {
+
+namespace {
+
+// For each 4-bit mask, the byte shuffle that moves the selected 32-bit lanes to the front in order.
+struct CompressTable {
+  alignas(16) std::uint8_t shuffle[16][16];
+  constexpr CompressTable() : shuffle() {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane)
+        if (m & (1 << lane)) {
+          for (int b = 0; b < 4; ++b) shuffle[m][4 * out + b] = static_cast<std::uint8_t>(4 * lane + b);
+          ++out;
+        }
+      for (; out < 4; ++out)
+        for (int b = 0; b < 4; ++b) shuffle[m][4 * out + b] = 0x80;  // zero
+    }
+  }
+};
+constexpr CompressTable kCompress;
+
+}  // namespace
+
+__attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKernelArgs& a) {
+  const double* X = a.x;
+  const double* Y = X + a.stride;
+  const double* Z = Y + a.stride;
+  const double* NX = Z + a.stride;
+  const double* NY = NX + a.stride;
+  const double* NZ = NY + a.stride;
+  const __m256d r00 = _mm256_set1_pd(a.R[0]), r01 = _mm256_set1_pd(a.R[1]), r02 = _mm256_set1_pd(a.R[2]);
+  const __m256d r10 = _mm256_set1_pd(a.R[3]), r11 = _mm256_set1_pd(a.R[4]), r12 = _mm256_set1_pd(a.R[5]);
+  const __m256d r20 = _mm256_set1_pd(a.R[6]), r21 = _mm256_set1_pd(a.R[7]), r22 = _mm256_set1_pd(a.R[8]);
+  const __m256d tx = _mm256_set1_pd(a.t[0]), ty = _mm256_set1_pd(a.t[1]), tz = _mm256_set1_pd(a.t[2]);
+  const __m256d fx = _mm256_set1_pd(a.fx), fy = _mm256_set1_pd(a.fy), cx = _mm256_set1_pd(a.cx), cy = _mm256_set1_pd(a.cy);
+  const DepthImage& depth = *a.depth;
+  const __m256d u_hi = _mm256_set1_pd(depth.width - 0.5), v_hi = _mm256_set1_pd(depth.height - 0.5);
+  const __m256d lo = _mm256_set1_pd(-0.5), half = _mm256_set1_pd(0.5), one = _mm256_set1_pd(1.0);
+  const __m256d z_min = _mm256_set1_pd(1e-3), zero = _mm256_setzero_pd();
+  const __m256d width = _mm256_set1_pd(static_cast<double>(depth.width));
+  const __m256d tol = _mm256_set1_pd(a.inlier_tol), margin = _mm256_set1_pd(a.through_margin);
+  const __m256d inf = _mm256_set1_pd(HUGE_VAL);
+  const __m256d sign = _mm256_set1_pd(-0.0);
+  const __m256i lane = _mm256_set_epi64x(3, 2, 1, 0);
+  const float* image = depth.depth.data();
+  std::int32_t* pixels = a.pixels;
+  SupportCounts c;
+  for (std::size_t r = 0; r < a.range_count; ++r) {
+    const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
+    for (std::uint32_t i = begin; i < end; i += 4) {
+      const __m256d valid = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(end - i), lane));
+      const __m256d x = _mm256_loadu_pd(X + i), y = _mm256_loadu_pd(Y + i), z = _mm256_loadu_pd(Z + i);
+      const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
+      const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
+      const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_add_pd(_mm256_mul_pd(r21, y), _mm256_mul_pd(r22, z))), tz);
+      const __m256d na = _mm256_loadu_pd(NX + i), nb = _mm256_loadu_pd(NY + i), nc = _mm256_loadu_pd(NZ + i);
+      const __m256d nx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, na), _mm256_mul_pd(r01, nb)), _mm256_mul_pd(r02, nc));
+      const __m256d ny = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, na), _mm256_mul_pd(r11, nb)), _mm256_mul_pd(r12, nc));
+      const __m256d nz = _mm256_add_pd(_mm256_mul_pd(r20, na), _mm256_add_pd(_mm256_mul_pd(r21, nb), _mm256_mul_pd(r22, nc)));
+      const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, px), _mm256_mul_pd(ny, py)), _mm256_mul_pd(nz, pz));
+      const __m256d uf = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fx, px), pz), cx);
+      const __m256d vf = _mm256_add_pd(_mm256_div_pd(_mm256_mul_pd(fy, py), pz), cy);
+      // !(z <= 1e-3) and !(dot >= 0): unordered compares, as the scalar negations.
+      __m256d in = _mm256_and_pd(valid, _mm256_cmp_pd(pz, z_min, _CMP_NLE_UQ));
+      in = _mm256_and_pd(in, _mm256_cmp_pd(dot, zero, _CMP_NGE_UQ));
+      in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(uf, lo, _CMP_GT_OQ), _mm256_cmp_pd(uf, u_hi, _CMP_LT_OQ)));
+      in = _mm256_and_pd(in, _mm256_and_pd(_mm256_cmp_pd(vf, lo, _CMP_GT_OQ), _mm256_cmp_pd(vf, v_hi, _CMP_LT_OQ)));
+      const int inside = _mm256_movemask_pd(in);
+      if (inside == 0) continue;
+      // round_half_away(): truncate, then add one where the exact remainder is >= 0.5.
+      const __m256d ut = _mm256_round_pd(uf, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      const __m256d vt = _mm256_round_pd(vf, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      const __m256d ur = _mm256_add_pd(ut, _mm256_and_pd(_mm256_cmp_pd(_mm256_sub_pd(uf, ut), half, _CMP_GE_OQ), one));
+      const __m256d vr = _mm256_add_pd(vt, _mm256_and_pd(_mm256_cmp_pd(_mm256_sub_pd(vf, vt), half, _CMP_GE_OQ), one));
+      // v·width + u is an integer below 2^31: exact in double.
+      const __m128i pixel = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(vr, width), ur));
+      // The 64-bit lane masks narrowed to 32 bits (each half of a lane holds its mask).
+      const __m128 in32 = _mm_shuffle_ps(_mm_castpd_ps(_mm256_castpd256_pd128(in)), _mm_castpd_ps(_mm256_extractf128_pd(in, 1)),
+                                         _MM_SHUFFLE(2, 0, 2, 0));
+      const __m128 zf = _mm_mask_i32gather_ps(_mm_setzero_ps(), image, pixel, in32, 4);
+      const __m256d zd = _mm256_cvtps_pd(zf);
+      const __m256d dz = _mm256_sub_pd(zd, pz);
+      const __m256d finite = _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, zd), inf, _CMP_LT_OQ));
+      const __m256d inlier = _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, dz), tol, _CMP_LE_OQ));
+      const int through = _mm256_movemask_pd(_mm256_andnot_pd(inlier, _mm256_and_pd(finite, _mm256_cmp_pd(dz, margin, _CMP_GT_OQ))));
+      const int in_mask = _mm256_movemask_pd(inlier);
+      c.facing += __builtin_popcount(inside);
+      c.measured += __builtin_popcount(_mm256_movemask_pd(finite));
+      const int n_in = __builtin_popcount(in_mask);
+      c.inliers += n_in;
+      if (pixels != nullptr) {
+        const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[in_mask]));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(pixels), _mm_shuffle_epi8(pixel, order));
+        pixels += n_in;
+      }
+      if (through != 0) {
+        alignas(32) double zs[4];
+        alignas(16) std::int32_t us[4], vs[4];
+        _mm256_store_pd(zs, pz);
+        _mm_store_si128(reinterpret_cast<__m128i*>(us), _mm256_cvttpd_epi32(ur));
+        _mm_store_si128(reinterpret_cast<__m128i*>(vs), _mm256_cvttpd_epi32(vr));
+        for (unsigned m = static_cast<unsigned>(through); m != 0; m &= m - 1) {
+          const int k = __builtin_ctz(m);
+          c.through += farther_around(depth, us[k], vs[k], zs[k] + a.through_margin);
+        }
+      }
+    }
+  }
+  return c;
+}
+
+}  // namespace binpick::recognition::detail
+#endif

@@ -1,0 +1,97 @@
+// depth_support() eight samples at a time (AVX-512F/DQ/VL): posed, projected, rounded and read in
+// one pass, the depths gathered under the mask of the samples that face the camera inside the image.
+// No fused multiply-add: the products and sums are those of the SSE2 path in the same order
+// (verify_detail.hpp), and contraction is off for this file (the target allows FMA instructions).
+#pragma GCC optimize("fp-contract=off")
+
+#include "verify_simd.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+
+namespace binpick::recognition::detail {
+
+__attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_support_avx512(const SupportKernelArgs& a) {
+  const double* X = a.x;
+  const double* Y = X + a.stride;
+  const double* Z = Y + a.stride;
+  const double* NX = Z + a.stride;
+  const double* NY = NX + a.stride;
+  const double* NZ = NY + a.stride;
+  const __m512d r00 = _mm512_set1_pd(a.R[0]), r01 = _mm512_set1_pd(a.R[1]), r02 = _mm512_set1_pd(a.R[2]);
+  const __m512d r10 = _mm512_set1_pd(a.R[3]), r11 = _mm512_set1_pd(a.R[4]), r12 = _mm512_set1_pd(a.R[5]);
+  const __m512d r20 = _mm512_set1_pd(a.R[6]), r21 = _mm512_set1_pd(a.R[7]), r22 = _mm512_set1_pd(a.R[8]);
+  const __m512d tx = _mm512_set1_pd(a.t[0]), ty = _mm512_set1_pd(a.t[1]), tz = _mm512_set1_pd(a.t[2]);
+  const __m512d fx = _mm512_set1_pd(a.fx), fy = _mm512_set1_pd(a.fy), cx = _mm512_set1_pd(a.cx), cy = _mm512_set1_pd(a.cy);
+  const DepthImage& depth = *a.depth;
+  const __m512d u_hi = _mm512_set1_pd(depth.width - 0.5), v_hi = _mm512_set1_pd(depth.height - 0.5);
+  const __m512d lo = _mm512_set1_pd(-0.5), half = _mm512_set1_pd(0.5), one = _mm512_set1_pd(1.0);
+  const __m512d z_min = _mm512_set1_pd(1e-3), zero = _mm512_setzero_pd();
+  const __m512d width = _mm512_set1_pd(static_cast<double>(depth.width));
+  const __m512d tol = _mm512_set1_pd(a.inlier_tol), margin = _mm512_set1_pd(a.through_margin);
+  const __m512d inf = _mm512_set1_pd(HUGE_VAL);
+  const float* image = depth.depth.data();
+  std::int32_t* pixels = a.pixels;
+  SupportCounts c;
+  for (std::size_t r = 0; r < a.range_count; ++r) {
+    const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
+    for (std::uint32_t i = begin; i < end; i += 8) {
+      const __mmask8 valid = end - i >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (end - i)) - 1u);
+      const __m512d x = _mm512_loadu_pd(X + i), y = _mm512_loadu_pd(Y + i), z = _mm512_loadu_pd(Z + i);
+      const __m512d px = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
+      const __m512d py = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
+      const __m512d pz = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_add_pd(_mm512_mul_pd(r21, y), _mm512_mul_pd(r22, z))), tz);
+      const __m512d na = _mm512_loadu_pd(NX + i), nb = _mm512_loadu_pd(NY + i), nc = _mm512_loadu_pd(NZ + i);
+      const __m512d nx = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, na), _mm512_mul_pd(r01, nb)), _mm512_mul_pd(r02, nc));
+      const __m512d ny = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, na), _mm512_mul_pd(r11, nb)), _mm512_mul_pd(r12, nc));
+      const __m512d nz = _mm512_add_pd(_mm512_mul_pd(r20, na), _mm512_add_pd(_mm512_mul_pd(r21, nb), _mm512_mul_pd(r22, nc)));
+      const __m512d dot = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, px), _mm512_mul_pd(ny, py)), _mm512_mul_pd(nz, pz));
+      const __m512d uf = _mm512_add_pd(_mm512_div_pd(_mm512_mul_pd(fx, px), pz), cx);
+      const __m512d vf = _mm512_add_pd(_mm512_div_pd(_mm512_mul_pd(fy, py), pz), cy);
+      // !(z <= 1e-3) and !(dot >= 0): unordered compares, as the scalar negations.
+      __mmask8 inside = _mm512_mask_cmp_pd_mask(valid, pz, z_min, _CMP_NLE_UQ);
+      inside = _mm512_mask_cmp_pd_mask(inside, dot, zero, _CMP_NGE_UQ);
+      inside = _mm512_mask_cmp_pd_mask(inside, uf, lo, _CMP_GT_OQ);
+      inside = _mm512_mask_cmp_pd_mask(inside, uf, u_hi, _CMP_LT_OQ);
+      inside = _mm512_mask_cmp_pd_mask(inside, vf, lo, _CMP_GT_OQ);
+      inside = _mm512_mask_cmp_pd_mask(inside, vf, v_hi, _CMP_LT_OQ);
+      if (inside == 0) continue;
+      // round_half_away(): truncate, then add one where the exact remainder is >= 0.5.
+      const __m512d ut = _mm512_maskz_roundscale_pd(0xff, uf, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      const __m512d vt = _mm512_maskz_roundscale_pd(0xff, vf, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      const __m512d ur = _mm512_mask_add_pd(ut, _mm512_cmp_pd_mask(_mm512_sub_pd(uf, ut), half, _CMP_GE_OQ), ut, one);
+      const __m512d vr = _mm512_mask_add_pd(vt, _mm512_cmp_pd_mask(_mm512_sub_pd(vf, vt), half, _CMP_GE_OQ), vt, one);
+      // v·width + u is an integer below 2^31: exact in double.
+      const __m256i pixel = _mm512_maskz_cvttpd_epi32(0xff, _mm512_add_pd(_mm512_mul_pd(vr, width), ur));
+      const __m256 zf = _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), inside, pixel, image, 4);
+      const __m512d zd = _mm512_maskz_cvtps_pd(0xff, zf);
+      const __m512d dz = _mm512_sub_pd(zd, pz);
+      const __mmask8 finite = _mm512_mask_cmp_pd_mask(inside, _mm512_abs_pd(zd), inf, _CMP_LT_OQ);
+      const __mmask8 inlier = _mm512_mask_cmp_pd_mask(inside, _mm512_abs_pd(dz), tol, _CMP_LE_OQ);
+      const __mmask8 through = _mm512_mask_cmp_pd_mask(finite & static_cast<__mmask8>(~inlier), dz, margin, _CMP_GT_OQ);
+      c.facing += __builtin_popcount(inside);
+      c.measured += __builtin_popcount(finite);
+      const int n_in = __builtin_popcount(inlier);
+      c.inliers += n_in;
+      if (pixels != nullptr) {
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(pixels), _mm256_maskz_compress_epi32(inlier, pixel));
+        pixels += n_in;
+      }
+      if (through != 0) {
+        alignas(64) double zs[8];
+        alignas(64) std::int32_t us[8], vs[8];
+        _mm512_store_pd(zs, pz);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(us), _mm512_maskz_cvttpd_epi32(0xff, ur));
+        _mm256_store_si256(reinterpret_cast<__m256i*>(vs), _mm512_maskz_cvttpd_epi32(0xff, vr));
+        for (unsigned m = through; m != 0; m &= m - 1) {
+          const int k = __builtin_ctz(m);
+          c.through += farther_around(depth, us[k], vs[k], zs[k] + a.through_margin);
+        }
+      }
+    }
+  }
+  return c;
+}
+
+}  // namespace binpick::recognition::detail
+#endif
