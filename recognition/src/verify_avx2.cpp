@@ -57,6 +57,7 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
   const float* image = depth.depth.data();
   std::int32_t* pixels = a.pixels;
   SupportCounts c;
+  int n_through = 0;
   for (std::size_t r = 0; r < a.range_count; ++r) {
     const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
     for (std::uint32_t i = begin; i < end; i += 4) {
@@ -105,17 +106,39 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
         _mm_storeu_si128(reinterpret_cast<__m128i*>(pixels), _mm_shuffle_epi8(pixel, order));
         pixels += n_in;
       }
-      if (through != 0) {
+      {
+        const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[through]));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(a.through_pixels + n_through), _mm_shuffle_epi8(pixel, order));
         alignas(32) double zs[4];
-        alignas(16) std::int32_t us[4], vs[4];
         _mm256_store_pd(zs, pz);
-        _mm_store_si128(reinterpret_cast<__m128i*>(us), _mm256_cvttpd_epi32(ur));
-        _mm_store_si128(reinterpret_cast<__m128i*>(vs), _mm256_cvttpd_epi32(vr));
-        for (unsigned m = static_cast<unsigned>(through); m != 0; m &= m - 1) {
-          const int k = __builtin_ctz(m);
-          c.through += farther_around(depth, us[k], vs[k], zs[k] + a.through_margin);
+        // Each lane to its slot among the selected ones (branch-free: unselected lanes are overwritten).
+        int at = n_through;
+        for (int k = 0; k < 4; ++k) {
+          a.through_z[at] = zs[k];
+          at += (through >> k) & 1;
         }
+        n_through = at;
       }
+    }
+  }
+  // The 3x3 test of farther_around(), rows of four pixels masked to three inside the image.
+  const __m128i three = _mm_set_epi32(0, -1, -1, -1);
+  for (int k = 0; k < n_through; ++k) {
+    const int pixel = a.through_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
+    const double z_limit = a.through_z[k] + a.through_margin;
+    if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {
+      const __m256d limit = _mm256_set1_pd(z_limit);
+      const float* row = image + pixel - depth.width - 1;
+      __m256d nearer = _mm256_setzero_pd();
+      for (int dv = 0; dv < 3; ++dv, row += depth.width) {
+        const __m256d zr = _mm256_cvtps_pd(_mm_maskload_ps(row, three));
+        nearer = _mm256_or_pd(nearer, _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, zr), inf, _CMP_LT_OQ),
+                                                     _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
+      }
+      // The masked fourth lane reads 0: finite and below any limit, so it is left out.
+      c.through += (_mm256_movemask_pd(nearer) & 0x7) == 0;
+    } else {
+      c.through += farther_around(depth, u, v, z_limit);
     }
   }
   return c;

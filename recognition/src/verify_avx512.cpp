@@ -33,6 +33,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
   const float* image = depth.depth.data();
   std::int32_t* pixels = a.pixels;
   SupportCounts c;
+  int n_through = 0;
   for (std::size_t r = 0; r < a.range_count; ++r) {
     const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
     for (std::uint32_t i = begin; i < end; i += 8) {
@@ -77,17 +78,28 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
         _mm256_storeu_si256(reinterpret_cast<__m256i*>(pixels), _mm256_maskz_compress_epi32(inlier, pixel));
         pixels += n_in;
       }
-      if (through != 0) {
-        alignas(64) double zs[8];
-        alignas(64) std::int32_t us[8], vs[8];
-        _mm512_store_pd(zs, pz);
-        _mm256_store_si256(reinterpret_cast<__m256i*>(us), _mm512_maskz_cvttpd_epi32(0xff, ur));
-        _mm256_store_si256(reinterpret_cast<__m256i*>(vs), _mm512_maskz_cvttpd_epi32(0xff, vr));
-        for (unsigned m = through; m != 0; m &= m - 1) {
-          const int k = __builtin_ctz(m);
-          c.through += farther_around(depth, us[k], vs[k], zs[k] + a.through_margin);
-        }
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(a.through_pixels + n_through), _mm256_maskz_compress_epi32(through, pixel));
+      _mm512_storeu_pd(a.through_z + n_through, _mm512_maskz_compress_pd(through, pz));
+      n_through += __builtin_popcount(through);
+    }
+  }
+  // The 3x3 test of farther_around(), rows of four pixels masked to three inside the image.
+  for (int k = 0; k < n_through; ++k) {
+    const int pixel = a.through_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
+    const double z_limit = a.through_z[k] + a.through_margin;
+    if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {
+      const __m256d limit = _mm256_set1_pd(z_limit), inf4 = _mm256_set1_pd(HUGE_VAL), sign = _mm256_set1_pd(-0.0);
+      const float* row = image + pixel - depth.width - 1;
+      __m256d nearer = _mm256_setzero_pd();
+      for (int dv = 0; dv < 3; ++dv, row += depth.width) {
+        const __m256d zr = _mm256_cvtps_pd(_mm_maskz_loadu_ps(0x7, row));
+        nearer = _mm256_or_pd(nearer, _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, zr), inf4, _CMP_LT_OQ),
+                                                     _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
       }
+      // The masked fourth lane reads 0: finite and below any limit, so it is left out.
+      c.through += (_mm256_movemask_pd(nearer) & 0x7) == 0;
+    } else {
+      c.through += farther_around(depth, u, v, z_limit);
     }
   }
   return c;

@@ -26,6 +26,11 @@ struct SupportKernelArgs {
   /// Where the inliers' pixels go, in sample order, when asked (else nullptr); a build may write
   /// up to 16 entries past the last inlier.
   std::int32_t* pixels = nullptr;
+  /// Room for the samples that may see through (tested + 16 entries each): their pixels and
+  /// depths, kept in the pass and checked after it (farther_around()) so that no branch on a
+  /// gathered depth stalls the pass.
+  std::int32_t* through_pixels = nullptr;
+  double* through_z = nullptr;
 };
 
 struct SupportCounts {
