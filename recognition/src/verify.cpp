@@ -258,14 +258,14 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
     a.depth = &depth;
     a.inlier_tol = inlier_tol;
     a.through_margin = through_margin;
-    static thread_local std::vector<std::int32_t> through_pixels;
-    static thread_local std::vector<double> through_z;
-    if (through_pixels.size() < tested + 16) {
-      through_pixels.resize(tested + 16);
-      through_z.resize(tested + 16);
+    static thread_local std::vector<std::int32_t> kept_pixels;
+    static thread_local std::vector<double> kept_z;
+    if (kept_pixels.size() < tested + 16) {
+      kept_pixels.resize(tested + 16);
+      kept_z.resize(tested + 16);
     }
-    a.through_pixels = through_pixels.data();
-    a.through_z = through_z.data();
+    a.kept_pixels = kept_pixels.data();
+    a.kept_z = kept_z.data();
     if (keep_pixels) {
       d.inlier_pixels.resize(tested + 16);
       a.pixels = d.inlier_pixels.data();

@@ -108,13 +108,13 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
       }
       {
         const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[through]));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(a.through_pixels + n_through), _mm_shuffle_epi8(pixel, order));
+        _mm_storeu_si128(reinterpret_cast<__m128i*>(a.kept_pixels + n_through), _mm_shuffle_epi8(pixel, order));
         alignas(32) double zs[4];
         _mm256_store_pd(zs, pz);
         // Each lane to its slot among the selected ones (branch-free: unselected lanes are overwritten).
         int at = n_through;
         for (int k = 0; k < 4; ++k) {
-          a.through_z[at] = zs[k];
+          a.kept_z[at] = zs[k];
           at += (through >> k) & 1;
         }
         n_through = at;
@@ -124,8 +124,8 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
   // The 3x3 test of farther_around(), rows of four pixels masked to three inside the image.
   const __m128i three = _mm_set_epi32(0, -1, -1, -1);
   for (int k = 0; k < n_through; ++k) {
-    const int pixel = a.through_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
-    const double z_limit = a.through_z[k] + a.through_margin;
+    const int pixel = a.kept_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
+    const double z_limit = a.kept_z[k] + a.through_margin;
     if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {
       const __m256d limit = _mm256_set1_pd(z_limit);
       const float* row = image + pixel - depth.width - 1;

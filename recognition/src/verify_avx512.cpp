@@ -1,5 +1,6 @@
-// depth_support() eight samples at a time (AVX-512F/DQ/VL): posed, projected, rounded and read in
-// one pass, the depths gathered under the mask of the samples that face the camera inside the image.
+// depth_support() eight samples at a time (AVX-512F/DQ/VL): posed, projected and rounded in a first
+// pass that compacts the samples facing the camera inside the image, whose depths a second pass
+// gathers eight at a time (full vectors, loads that overlap).
 // No fused multiply-add: the products and sums are those of the SSE2 path in the same order
 // (verify_detail.hpp), and contraction is off for this file (the target allows FMA instructions).
 #pragma GCC optimize("fp-contract=off")
@@ -33,7 +34,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
   const float* image = depth.depth.data();
   std::int32_t* pixels = a.pixels;
   SupportCounts c;
-  int n_through = 0;
+  int n_through = 0, kept = 0;
   for (std::size_t r = 0; r < a.range_count; ++r) {
     const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
     for (std::uint32_t i = begin; i < end; i += 8) {
@@ -64,29 +65,39 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
       const __m512d vr = _mm512_mask_add_pd(vt, _mm512_cmp_pd_mask(_mm512_sub_pd(vf, vt), half, _CMP_GE_OQ), vt, one);
       // v·width + u is an integer below 2^31: exact in double.
       const __m256i pixel = _mm512_maskz_cvttpd_epi32(0xff, _mm512_add_pd(_mm512_mul_pd(vr, width), ur));
-      const __m256 zf = _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), inside, pixel, image, 4);
-      const __m512d zd = _mm512_maskz_cvtps_pd(0xff, zf);
-      const __m512d dz = _mm512_sub_pd(zd, pz);
-      const __mmask8 finite = _mm512_mask_cmp_pd_mask(inside, _mm512_abs_pd(zd), inf, _CMP_LT_OQ);
-      const __mmask8 inlier = _mm512_mask_cmp_pd_mask(inside, _mm512_abs_pd(dz), tol, _CMP_LE_OQ);
-      const __mmask8 through = _mm512_mask_cmp_pd_mask(finite & static_cast<__mmask8>(~inlier), dz, margin, _CMP_GT_OQ);
-      c.facing += __builtin_popcount(inside);
-      c.measured += __builtin_popcount(finite);
-      const int n_in = __builtin_popcount(inlier);
-      c.inliers += n_in;
-      if (pixels != nullptr) {
-        _mm256_storeu_si256(reinterpret_cast<__m256i*>(pixels), _mm256_maskz_compress_epi32(inlier, pixel));
-        pixels += n_in;
-      }
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(a.through_pixels + n_through), _mm256_maskz_compress_epi32(through, pixel));
-      _mm512_storeu_pd(a.through_z + n_through, _mm512_maskz_compress_pd(through, pz));
-      n_through += __builtin_popcount(through);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(a.kept_pixels + kept), _mm256_maskz_compress_epi32(inside, pixel));
+      _mm512_storeu_pd(a.kept_z + kept, _mm512_maskz_compress_pd(inside, pz));
+      kept += __builtin_popcount(inside);
     }
+  }
+  c.facing = kept;
+  // Second pass: the depths of the kept samples, eight full lanes at a time. The see-through
+  // candidates are compacted into the same buffers behind the read position (n_through <= k).
+  for (int k = 0; k < kept; k += 8) {
+    const __mmask8 valid = kept - k >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (kept - k)) - 1u);
+    const __m256i pixel = _mm256_maskz_loadu_epi32(valid, a.kept_pixels + k);
+    const __m512d pz = _mm512_maskz_loadu_pd(valid, a.kept_z + k);
+    const __m256 zf = _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), valid, pixel, image, 4);
+    const __m512d zd = _mm512_maskz_cvtps_pd(0xff, zf);
+    const __m512d dz = _mm512_sub_pd(zd, pz);
+    const __mmask8 finite = _mm512_mask_cmp_pd_mask(valid, _mm512_abs_pd(zd), inf, _CMP_LT_OQ);
+    const __mmask8 inlier = _mm512_mask_cmp_pd_mask(valid, _mm512_abs_pd(dz), tol, _CMP_LE_OQ);
+    const __mmask8 through = _mm512_mask_cmp_pd_mask(finite & static_cast<__mmask8>(~inlier), dz, margin, _CMP_GT_OQ);
+    c.measured += __builtin_popcount(finite);
+    const int n_in = __builtin_popcount(inlier);
+    c.inliers += n_in;
+    if (pixels != nullptr) {
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(pixels), _mm256_maskz_compress_epi32(inlier, pixel));
+      pixels += n_in;
+    }
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(a.kept_pixels + n_through), _mm256_maskz_compress_epi32(through, pixel));
+    _mm512_storeu_pd(a.kept_z + n_through, _mm512_maskz_compress_pd(through, pz));
+    n_through += __builtin_popcount(through);
   }
   // The 3x3 test of farther_around(), rows of four pixels masked to three inside the image.
   for (int k = 0; k < n_through; ++k) {
-    const int pixel = a.through_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
-    const double z_limit = a.through_z[k] + a.through_margin;
+    const int pixel = a.kept_pixels[k], v = pixel / depth.width, u = pixel - v * depth.width;
+    const double z_limit = a.kept_z[k] + a.through_margin;
     if (u > 0 && v > 0 && u + 1 < depth.width && v + 1 < depth.height) {
       const __m256d limit = _mm256_set1_pd(z_limit), inf4 = _mm256_set1_pd(HUGE_VAL), sign = _mm256_set1_pd(-0.0);
       const float* row = image + pixel - depth.width - 1;

@@ -26,11 +26,11 @@ struct SupportKernelArgs {
   /// Where the inliers' pixels go, in sample order, when asked (else nullptr); a build may write
   /// up to 16 entries past the last inlier.
   std::int32_t* pixels = nullptr;
-  /// Room for the samples that may see through (tested + 16 entries each): their pixels and
-  /// depths, kept in the pass and checked after it (farther_around()) so that no branch on a
-  /// gathered depth stalls the pass.
-  std::int32_t* through_pixels = nullptr;
-  double* through_z = nullptr;
+  /// Scratch of tested + 16 entries each: the pixels and depths of the samples kept, then of those
+  /// that may see through (checked after the pass, farther_around(), so that no branch on a
+  /// gathered depth stalls it).
+  std::int32_t* kept_pixels = nullptr;
+  double* kept_z = nullptr;
 };
 
 struct SupportCounts {
