@@ -77,7 +77,10 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
     const __mmask8 valid = kept - k >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (kept - k)) - 1u);
     const __m256i pixel = _mm256_maskz_loadu_epi32(valid, a.kept_pixels + k);
     const __m512d pz = _mm512_maskz_loadu_pd(valid, a.kept_z + k);
-    const __m256 zf = _mm256_mmask_i32gather_ps(_mm256_setzero_ps(), valid, pixel, image, 4);
+    // Eight scalar loads: faster here than a gather instruction (measured on Zen).
+    alignas(32) std::int32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), pixel);
+    const __m256 zf = _mm256_set_ps(image[at[7]], image[at[6]], image[at[5]], image[at[4]], image[at[3]], image[at[2]], image[at[1]], image[at[0]]);
     const __m512d zd = _mm512_maskz_cvtps_pd(0xff, zf);
     const __m512d dz = _mm512_sub_pd(zd, pz);
     const __mmask8 finite = _mm512_mask_cmp_pd_mask(valid, _mm512_abs_pd(zd), inf, _CMP_LT_OQ);
