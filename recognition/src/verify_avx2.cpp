@@ -1,5 +1,5 @@
-// depth_support() four samples at a time (AVX2): posed, projected, rounded and read in one pass, the
-// depths gathered under the mask of the samples that face the camera inside the image.
+// depth_support() four samples at a time (AVX2): posed, projected, rounded and read in one pass (the
+// depths of the samples that face the camera inside the image by scalar loads).
 // No fused multiply-add: the products and sums are those of the SSE2 path in the same order
 // (verify_detail.hpp); the target has no FMA and contraction is off for this file besides.
 #pragma GCC optimize("fp-contract=off")
@@ -90,7 +90,10 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
       // The 64-bit lane masks narrowed to 32 bits (each half of a lane holds its mask).
       const __m128 in32 = _mm_shuffle_ps(_mm_castpd_ps(_mm256_castpd256_pd128(in)), _mm_castpd_ps(_mm256_extractf128_pd(in, 1)),
                                          _MM_SHUFFLE(2, 0, 2, 0));
-      const __m128 zf = _mm_mask_i32gather_ps(_mm_setzero_ps(), image, pixel, in32, 4);
+      // Scalar loads (masked-off lanes read pixel 0): faster than a gather instruction on Zen.
+      alignas(16) std::int32_t at[4];
+      _mm_store_si128(reinterpret_cast<__m128i*>(at), _mm_and_si128(pixel, _mm_castps_si128(in32)));
+      const __m128 zf = _mm_and_ps(_mm_set_ps(image[at[3]], image[at[2]], image[at[1]], image[at[0]]), in32);
       const __m256d zd = _mm256_cvtps_pd(zf);
       const __m256d dz = _mm256_sub_pd(zd, pz);
       const __m256d finite = _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, zd), inf, _CMP_LT_OQ));
