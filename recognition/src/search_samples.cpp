@@ -2,7 +2,12 @@
 // move can change.
 #include "binpick/recognition/search_samples.hpp"
 
+#include "simd_level.hpp"
+#include "verify_simd.hpp"
+
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace binpick::recognition {
 
@@ -11,9 +16,41 @@ SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, c
   SurfaceSamples out;
   out.spacing = all.spacing;
   const Eigen::Matrix3d R = X_CO.linear();
-  out.p_O.reserve(all.p_O.size());
-  out.n_O.reserve(all.p_O.size());
-  for (std::size_t i = 0; i < all.p_O.size(); ++i) {
+  const std::size_t count = all.p_O.size();
+  out.p_O.reserve(count);
+  out.n_O.reserve(count);
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  const detail::SimdLevel level = detail::simd_level();
+  if (level != detail::SimdLevel::kSse2 && all.column_count == count && count > 0) {
+    // The same test as below, eight samples at a time on the columns (verify_simd.hpp).
+    static thread_local std::vector<std::uint8_t> keep;
+    keep.resize((count + 7) / 8);
+    detail::SearchKeepArgs a;
+    a.x = all.columns.data();
+    a.stride = all.column_stride;
+    a.count = count;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) a.R[3 * r + c] = R(r, c);
+      a.t[r] = X_CO.translation()[r];
+      a.centre[r] = centre_C[r];
+    }
+    a.max_turn = max_turn;
+    a.max_shift = max_shift;
+    a.keep = keep.data();
+    if (level == detail::SimdLevel::kAvx512)
+      detail::search_keep_avx512(a);
+    else
+      detail::search_keep_avx2(a);
+    for (std::size_t i = 0; i < count; ++i)
+      if ((keep[i / 8] >> (i % 8)) & 1) {
+        out.p_O.push_back(all.p_O[i]);
+        out.n_O.push_back(all.n_O[i]);
+      }
+    group_samples(out);
+    return out;
+  }
+#endif
+  for (std::size_t i = 0; i < count; ++i) {
     const Eigen::Vector3d p = X_CO * all.p_O[i];
     const double dist = p.norm(), moved = max_turn * (p - centre_C).norm() + max_shift;
     // The normal turns by at most max_turn and the line of sight by at most moved / (dist - moved)

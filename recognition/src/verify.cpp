@@ -135,10 +135,15 @@ void group_samples(SurfaceSamples& s) {
     g.centre_O = 0.5 * (lo + hi);
     g.centre_norm = g.centre_O.norm();
     g.normal_O = n.norm() > 1e-12 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d(s.n_O[b].normalized());
+    // The largest norm is the root of the largest squared norm, bit for bit (the rounded square
+    // root is monotonic): one root per group instead of two per sample.
+    double radius2 = 0.0, cone2 = 0.0;
     for (std::size_t i = b; i < e; ++i) {
-      g.radius = std::max(g.radius, (s.p_O[i] - g.centre_O).norm());
-      g.cone = std::max(g.cone, (s.n_O[i] - g.normal_O).norm());
+      radius2 = std::max(radius2, (s.p_O[i] - g.centre_O).squaredNorm());
+      cone2 = std::max(cone2, (s.n_O[i] - g.normal_O).squaredNorm());
     }
+    g.radius = std::sqrt(radius2);
+    g.cone = std::sqrt(cone2);
     s.groups.push_back(g);
     b = e;
   }

@@ -147,5 +147,46 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
   return c;
 }
 
+__attribute__((target("avx2"))) void search_keep_avx2(const SearchKeepArgs& a) {
+  const double* X = a.x;
+  const double* Y = X + a.stride;
+  const double* Z = Y + a.stride;
+  const double* NX = Z + a.stride;
+  const double* NY = NX + a.stride;
+  const double* NZ = NY + a.stride;
+  const __m256d r00 = _mm256_set1_pd(a.R[0]), r01 = _mm256_set1_pd(a.R[1]), r02 = _mm256_set1_pd(a.R[2]);
+  const __m256d r10 = _mm256_set1_pd(a.R[3]), r11 = _mm256_set1_pd(a.R[4]), r12 = _mm256_set1_pd(a.R[5]);
+  const __m256d r20 = _mm256_set1_pd(a.R[6]), r21 = _mm256_set1_pd(a.R[7]), r22 = _mm256_set1_pd(a.R[8]);
+  const __m256d tx = _mm256_set1_pd(a.t[0]), ty = _mm256_set1_pd(a.t[1]), tz = _mm256_set1_pd(a.t[2]);
+  const __m256d cx = _mm256_set1_pd(a.centre[0]), cy = _mm256_set1_pd(a.centre[1]), cz = _mm256_set1_pd(a.centre[2]);
+  const __m256d turn = _mm256_set1_pd(a.max_turn), shift = _mm256_set1_pd(a.max_shift);
+  const __m256d rounding = _mm256_set1_pd(1e-3), pi = _mm256_set1_pd(M_PI), right = _mm256_set1_pd(0.5 * M_PI);
+  for (std::size_t i = 0; i < a.count; i += 8) {
+    int bits = 0;
+    for (std::size_t h = 0; h < 8; h += 4) {
+      const std::size_t j = i + h;
+      const __m256d x = _mm256_loadu_pd(X + j), y = _mm256_loadu_pd(Y + j), z = _mm256_loadu_pd(Z + j);
+      const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
+      const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
+      const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_mul_pd(r21, y)), _mm256_mul_pd(r22, z)), tz);
+      const __m256d dist = _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz)));
+      const __m256d ex = _mm256_sub_pd(px, cx), ey = _mm256_sub_pd(py, cy), ez = _mm256_sub_pd(pz, cz);
+      const __m256d moved = _mm256_add_pd(
+          _mm256_mul_pd(turn, _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)), _mm256_mul_pd(ez, ez)))), shift);
+      const __m256d far = _mm256_cmp_pd(dist, moved, _CMP_GT_OQ);
+      const __m256d spread = _mm256_add_pd(_mm256_add_pd(turn, _mm256_div_pd(moved, _mm256_sub_pd(dist, moved))), rounding);
+      const __m256d reach = _mm256_blendv_pd(pi, spread, far);
+      const __m256d na = _mm256_loadu_pd(NX + j), nb = _mm256_loadu_pd(NY + j), nc = _mm256_loadu_pd(NZ + j);
+      const __m256d nx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, na), _mm256_mul_pd(r01, nb)), _mm256_mul_pd(r02, nc));
+      const __m256d ny = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, na), _mm256_mul_pd(r11, nb)), _mm256_mul_pd(r12, nc));
+      const __m256d nz = _mm256_add_pd(_mm256_mul_pd(r20, na), _mm256_add_pd(_mm256_mul_pd(r21, nb), _mm256_mul_pd(r22, nc)));
+      const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, px), _mm256_mul_pd(ny, py)), _mm256_mul_pd(nz, pz));
+      const __m256d keep = _mm256_or_pd(_mm256_cmp_pd(reach, right, _CMP_GE_OQ), _mm256_cmp_pd(dot, _mm256_mul_pd(reach, dist), _CMP_LT_OQ));
+      bits |= _mm256_movemask_pd(keep) << h;
+    }
+    a.keep[i / 8] = static_cast<std::uint8_t>(bits);
+  }
+}
+
 }  // namespace binpick::recognition::detail
 #endif

@@ -119,5 +119,41 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
   return c;
 }
 
+__attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) void search_keep_avx512(const SearchKeepArgs& a) {
+  const double* X = a.x;
+  const double* Y = X + a.stride;
+  const double* Z = Y + a.stride;
+  const double* NX = Z + a.stride;
+  const double* NY = NX + a.stride;
+  const double* NZ = NY + a.stride;
+  const __m512d r00 = _mm512_set1_pd(a.R[0]), r01 = _mm512_set1_pd(a.R[1]), r02 = _mm512_set1_pd(a.R[2]);
+  const __m512d r10 = _mm512_set1_pd(a.R[3]), r11 = _mm512_set1_pd(a.R[4]), r12 = _mm512_set1_pd(a.R[5]);
+  const __m512d r20 = _mm512_set1_pd(a.R[6]), r21 = _mm512_set1_pd(a.R[7]), r22 = _mm512_set1_pd(a.R[8]);
+  const __m512d tx = _mm512_set1_pd(a.t[0]), ty = _mm512_set1_pd(a.t[1]), tz = _mm512_set1_pd(a.t[2]);
+  const __m512d cx = _mm512_set1_pd(a.centre[0]), cy = _mm512_set1_pd(a.centre[1]), cz = _mm512_set1_pd(a.centre[2]);
+  const __m512d turn = _mm512_set1_pd(a.max_turn), shift = _mm512_set1_pd(a.max_shift);
+  const __m512d rounding = _mm512_set1_pd(1e-3), pi = _mm512_set1_pd(M_PI), right = _mm512_set1_pd(0.5 * M_PI);
+  for (std::size_t i = 0; i < a.count; i += 8) {
+    const __m512d x = _mm512_loadu_pd(X + i), y = _mm512_loadu_pd(Y + i), z = _mm512_loadu_pd(Z + i);
+    const __m512d px = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
+    const __m512d py = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
+    const __m512d pz = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_mul_pd(r21, y)), _mm512_mul_pd(r22, z)), tz);
+    const __m512d dist = _mm512_maskz_sqrt_pd(0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)), _mm512_mul_pd(pz, pz)));
+    const __m512d ex = _mm512_sub_pd(px, cx), ey = _mm512_sub_pd(py, cy), ez = _mm512_sub_pd(pz, cz);
+    const __m512d moved = _mm512_add_pd(
+        _mm512_mul_pd(turn, _mm512_maskz_sqrt_pd(0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)), _mm512_mul_pd(ez, ez)))), shift);
+    const __mmask8 far = _mm512_cmp_pd_mask(dist, moved, _CMP_GT_OQ);
+    const __m512d spread = _mm512_add_pd(_mm512_add_pd(turn, _mm512_div_pd(moved, _mm512_sub_pd(dist, moved))), rounding);
+    const __m512d reach = _mm512_mask_blend_pd(far, pi, spread);
+    const __m512d na = _mm512_loadu_pd(NX + i), nb = _mm512_loadu_pd(NY + i), nc = _mm512_loadu_pd(NZ + i);
+    const __m512d nx = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, na), _mm512_mul_pd(r01, nb)), _mm512_mul_pd(r02, nc));
+    const __m512d ny = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, na), _mm512_mul_pd(r11, nb)), _mm512_mul_pd(r12, nc));
+    const __m512d nz = _mm512_add_pd(_mm512_mul_pd(r20, na), _mm512_add_pd(_mm512_mul_pd(r21, nb), _mm512_mul_pd(r22, nc)));
+    const __m512d dot = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, px), _mm512_mul_pd(ny, py)), _mm512_mul_pd(nz, pz));
+    const __mmask8 keep = _mm512_cmp_pd_mask(reach, right, _CMP_GE_OQ) | _mm512_cmp_pd_mask(dot, _mm512_mul_pd(reach, dist), _CMP_LT_OQ);
+    a.keep[i / 8] = static_cast<std::uint8_t>(keep);
+  }
+}
+
 }  // namespace binpick::recognition::detail
 #endif

@@ -40,6 +40,20 @@ struct SupportCounts {
 SupportCounts depth_support_avx2(const SupportKernelArgs& a);
 SupportCounts depth_support_avx512(const SupportKernelArgs& a);
 
+/// samples_for_search()'s test of every sample (search_samples.cpp), on the columns: bit i % 8 of
+/// keep[i / 8] tells whether sample i is kept. The same doubles as the portable loop there, where
+/// Eigen evaluates X_CO * p_O for all three rows column by column and R * n_O as depth_support's.
+struct SearchKeepArgs {
+  const double* x = nullptr;  ///< then y, z, nx, ny, nz at multiples of stride
+  std::size_t stride = 0, count = 0;
+  double R[9] = {};  ///< row major
+  double t[3] = {}, centre[3] = {};
+  double max_turn = 0.0, max_shift = 0.0;
+  std::uint8_t* keep = nullptr;  ///< (count + 7) / 8 bytes
+};
+void search_keep_avx2(const SearchKeepArgs& a);
+void search_keep_avx512(const SearchKeepArgs& a);
+
 /// A sample projected next to a depth edge may round onto the far side of it; only when the whole
 /// 3x3 neighbourhood lies beyond the sample does the image really see through the surface.
 inline bool farther_around(const DepthImage& depth, int u, int v, double z_limit) {

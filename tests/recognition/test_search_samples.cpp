@@ -2,14 +2,18 @@
 // depth_support's counts exactly; and it is materially smaller than the whole set.
 #include "binpick/recognition/search_samples.hpp"
 
+#include "binpick/core/model_io.hpp"
 #include "binpick/core/rng.hpp"
 
+#include "../../recognition/src/simd_level.hpp"
 #include "test_features_raycast.hpp"
+#include "test_paths.hpp"
 #include "test_recognize_fixtures.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 
 namespace binpick::recognition {
 namespace {
@@ -61,6 +65,52 @@ TEST(SamplesForSearch, EveryReachablePoseCountsTheSameAsWithAllSamples) {
   // About half of a box faces away; a search this small must not keep much more.
   EXPECT_LT(static_cast<double>(kept), 0.75 * static_cast<double>(total));
   EXPECT_GT(static_cast<double>(kept), 0.3 * static_cast<double>(total));
+}
+
+// The vector builds of the test (AVX2, AVX-512, as the CPU offers) keep exactly the samples the
+// portable loop keeps, on the casting's samples (and odd-length prefixes of them) under poses,
+// centres and moves of every size, the limit cases included.
+TEST(SamplesForSearch, VectorBuildsKeepTheSamplesThePortableLoopKeeps) {
+  const detail::SimdLevel offered = detail::simd_level();
+  if (offered == detail::SimdLevel::kSse2) GTEST_SKIP() << "this CPU (or BINPICK_SIMD) offers no vector build above SSE2";
+  const ObjectModel casting = load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models" / "casting" / "casting.yaml");
+  std::vector<SurfaceSamples> sets = {sample_surface(casting, 0.004), sample_surface(casting, 0.008)};
+  for (const std::size_t n : {1, 7, 9, 13, 100}) {
+    SurfaceSamples prefix;
+    prefix.p_O.assign(sets[1].p_O.begin(), sets[1].p_O.begin() + static_cast<std::ptrdiff_t>(n));
+    prefix.n_O.assign(sets[1].n_O.begin(), sets[1].n_O.begin() + static_cast<std::ptrdiff_t>(n));
+    group_samples(prefix);
+    sets.push_back(prefix);
+  }
+  Rng rng(41);
+  long long mismatches = 0, compared = 0, kept = 0, total = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const Pose X = testing::make_pose(testing::rot(random_unit(rng), M_PI * uniform01(rng)),
+                                      {0.2 * standard_normal(rng), 0.2 * standard_normal(rng), 0.9 + 0.1 * standard_normal(rng)});
+    const Eigen::Vector3d centre = trial % 2 ? Eigen::Vector3d(X.translation() + 0.02 * random_unit(rng)) : Eigen::Vector3d::Zero();
+    const double max_turn = trial % 3 == 0 ? 0.0 : 0.3 * uniform01(rng);
+    const double max_shift = trial % 7 == 0 ? 1.0 : 0.05 * uniform01(rng);  // some larger than the distance
+    for (const SurfaceSamples& s : sets) {
+      SurfaceSamples want;
+      {
+        detail::ScopedSimdCap portable(detail::SimdLevel::kSse2);
+        want = samples_for_search(s, X, centre, max_turn, max_shift);
+      }
+      for (const detail::SimdLevel level : {detail::SimdLevel::kAvx2, detail::SimdLevel::kAvx512}) {
+        if (static_cast<int>(level) > static_cast<int>(offered)) continue;
+        detail::ScopedSimdCap cap(level);
+        const SurfaceSamples got = samples_for_search(s, X, centre, max_turn, max_shift);
+        mismatches += got.p_O != want.p_O || got.n_O != want.n_O || got.groups.size() != want.groups.size() ||
+                      got.columns != want.columns;
+        ++compared;
+      }
+      kept += static_cast<long long>(want.p_O.size());
+      total += static_cast<long long>(s.p_O.size());
+    }
+  }
+  EXPECT_EQ(mismatches, 0) << "of " << compared << " comparisons";
+  EXPECT_GT(kept, total / 4);  // both outcomes occur
+  EXPECT_LT(kept, total * 3 / 4 + total / 8);
 }
 
 TEST(SamplesForSearch, AMoveLargerThanTheDistanceKeepsEverySample) {
