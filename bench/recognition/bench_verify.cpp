@@ -7,6 +7,7 @@
 #include "binpick/core/scene.hpp"
 #include "binpick/core/source_paths.hpp"
 #include "binpick/recognition/recognize.hpp"
+#include "binpick/recognition/search_samples.hpp"
 #include "binpick/recognition/verify.hpp"
 #include "heap_frames.hpp"
 
@@ -28,7 +29,7 @@ struct Case {
   std::vector<binpick::Pose> poses;  // X_CO
 };
 
-void BM_DepthSupportHeapFrames(benchmark::State& state) {
+const std::vector<Case>& heap_cases() {
   static const std::vector<Case> cases = [] {
     std::vector<Case> out;
     if (binpick::bench::heap_frames().empty()) return out;
@@ -51,18 +52,26 @@ void BM_DepthSupportHeapFrames(benchmark::State& state) {
     }
     return out;
   }();
+  return cases;
+}
+
+// Arg 0: the fine samples (4 mm, verification and ranking), 1: the coarse ones (8 mm, placing and
+// gating), with the inlier pixels kept when Arg 1 is 1. BINPICK_SIMD=sse2 runs the portable path.
+void BM_DepthSupportHeapFrames(benchmark::State& state) {
+  const std::vector<Case>& cases = heap_cases();
   if (cases.empty()) {
     state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
     return;
   }
   const std::filesystem::path root = BINPICK_SOURCE_DIR;
   const binpick::ObjectModel model = binpick::load_model(root / "models/casting/casting.yaml");
-  const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, 0.004);
+  const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, state.range(0) == 0 ? 0.004 : 0.008);
+  const bool keep_pixels = state.range(1) != 0;
   long long calls = 0, inliers = 0;
   for (auto _ : state)
     for (const Case& c : cases)
       for (const binpick::Pose& X : c.poses) {
-        const auto s = binpick::recognition::depth_support(samples, X, c.depth, c.intrinsics, 0.004, 0.005);
+        const auto s = binpick::recognition::depth_support(samples, X, c.depth, c.intrinsics, 0.004, 0.005, keep_pixels);
         inliers += s.inliers;
         ++calls;
       }
@@ -71,6 +80,30 @@ void BM_DepthSupportHeapFrames(benchmark::State& state) {
   state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(calls) * static_cast<double>(samples.p_O.size()),
                                                        benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
   state.counters["inliers_per_call"] = static_cast<double>(inliers) / static_cast<double>(std::max(1LL, calls));
+}
+
+// The coarse samples a face search reads at each pose (samples_for_search, as recognize() asks for
+// them: turns about a point near the object's centre and small shifts).
+void BM_SamplesForSearchHeapFrames(benchmark::State& state) {
+  const std::vector<Case>& cases = heap_cases();
+  if (cases.empty()) {
+    state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
+    return;
+  }
+  const binpick::ObjectModel model = binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
+  const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, 0.008);
+  long long calls = 0, kept = 0;
+  for (auto _ : state)
+    for (const Case& c : cases)
+      for (const binpick::Pose& X : c.poses) {
+        kept += static_cast<long long>(
+            binpick::recognition::samples_for_search(samples, X, X.translation(), 0.19, 0.0043).p_O.size());
+        ++calls;
+      }
+  state.counters["samples_per_call"] = static_cast<double>(samples.p_O.size());
+  state.counters["kept_per_call"] = static_cast<double>(kept) / static_cast<double>(std::max(1LL, calls));
+  state.counters["ns_per_sample"] = benchmark::Counter(static_cast<double>(calls) * static_cast<double>(samples.p_O.size()),
+                                                       benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void BM_SampleSurfaceReference(benchmark::State& state) {
@@ -82,5 +115,6 @@ void BM_SampleSurfaceReference(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_DepthSupportHeapFrames)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DepthSupportHeapFrames)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SamplesForSearchHeapFrames)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_SampleSurfaceReference)->Unit(benchmark::kMillisecond);
