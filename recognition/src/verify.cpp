@@ -168,7 +168,9 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
   // that mispredicts constantly); the second reads the depths, whose loads no longer wait behind
   // mispredicted branches and so overlap. Samples are posed two at a time (pose_pair()). The
   // arithmetic and the rounding are those of the plain version, bit for bit (test_verify.cpp holds
-  // it and compares count for count).
+  // it and compares count for count). Where the CPU offers AVX2 or AVX-512 (simd_level()) and the
+  // samples carry their columns, a wider build of the same arithmetic runs instead
+  // (verify_avx2.cpp, verify_avx512.cpp); this one stays the portable reference they are tested on.
   const std::size_t count = samples.p_O.size();
   Projected* out = nullptr;  // the portable path's scratch, below
   const double u_hi = depth.width - 0.5, v_hi = depth.height - 0.5;
@@ -230,28 +232,39 @@ DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, cons
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
   const detail::SimdLevel level = detail::simd_level();
   if (level != detail::SimdLevel::kSse2 && samples.column_count == count && count > 0) {
-    // The runs of samples to test, consecutive groups merged (fewer partial vectors).
+    // The runs of samples to test: runs of groups not facing away, merged (fewer partial vectors).
+    // Built without a branch on the facing test (which goes either way unpredictably): a run's
+    // begin is written where the previous group was skipped, its end where the next one is.
     static thread_local std::vector<std::uint32_t> ranges;
-    ranges.clear();
-    std::size_t tested = 0;
+    std::size_t tested = 0, run_count = 0;
     if (!grouped) {
-      ranges.insert(ranges.end(), {0u, static_cast<std::uint32_t>(count)});
+      ranges.assign({0u, static_cast<std::uint32_t>(count)});
       tested = count;
+      run_count = 1;
     } else {
-      for (const SampleGroup& g : samples.groups) {
-        if (faces_away(g)) continue;
-        if (!ranges.empty() && ranges.back() == g.begin)
-          ranges.back() = g.end;
-        else
-          ranges.insert(ranges.end(), {g.begin, g.end});
-        tested += g.end - g.begin;
+      const std::size_t n = samples.groups.size();
+      if (ranges.size() < 2 * n + 2) ranges.resize(2 * n + 2);
+      std::uint32_t* r = ranges.data();
+      std::size_t begins = 0, ends = 0;
+      bool previous = false, tests = !faces_away(samples.groups[0]);
+      for (std::size_t k = 0; k < n; ++k) {
+        const SampleGroup& g = samples.groups[k];
+        const bool next = k + 1 < n && !faces_away(samples.groups[k + 1]);
+        r[2 * begins] = g.begin;
+        begins += tests & !previous;
+        r[2 * ends + 1] = g.end;
+        ends += tests & !next;
+        tested += tests ? g.end - g.begin : 0;
+        previous = tests;
+        tests = next;
       }
+      run_count = ends;
     }
     detail::SupportKernelArgs a;
     a.x = samples.columns.data();
     a.stride = samples.column_stride;
     a.ranges = ranges.data();
-    a.range_count = ranges.size() / 2;
+    a.range_count = run_count;
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c) a.R[3 * r + c] = R(r, c);
       a.t[r] = t[r];
