@@ -1,5 +1,5 @@
-// depth_support() four samples at a time (AVX2): posed, projected, rounded and read in one pass (the
-// depths of the samples that face the camera inside the image by scalar loads).
+// depth_support() four samples at a time (AVX2): posed, projected and rounded in a first pass that
+// compacts the samples facing the camera inside the image, whose depths a second pass reads.
 // No fused multiply-add: the products and sums are those of the SSE2 path in the same order
 // (verify_detail.hpp); the target has no FMA and contraction is off for this file besides.
 #pragma GCC optimize("fp-contract=off")
@@ -31,6 +31,33 @@ struct CompressTable {
 };
 constexpr CompressTable kCompress;
 
+// For each 4-bit mask, the 32-bit lane permutation that moves the selected 64-bit lanes to the front.
+struct CompressTablePd {
+  alignas(32) std::int32_t index[16][8];
+  constexpr CompressTablePd() : index() {
+    for (int m = 0; m < 16; ++m) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane)
+        if (m & (1 << lane)) {
+          index[m][2 * out] = 2 * lane;
+          index[m][2 * out + 1] = 2 * lane + 1;
+          ++out;
+        }
+      for (; out < 4; ++out) index[m][2 * out] = index[m][2 * out + 1] = 0;
+    }
+  }
+};
+constexpr CompressTablePd kCompressPd;
+
+__attribute__((target("avx2"))) inline __m128i compress_epi32(__m128i v, int mask) {
+  return _mm_shuffle_epi8(v, _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[mask])));
+}
+
+__attribute__((target("avx2"))) inline __m256d compress_pd(__m256d v, int mask) {
+  const __m256i order = _mm256_load_si256(reinterpret_cast<const __m256i*>(kCompressPd.index[mask]));
+  return _mm256_castps_pd(_mm256_permutevar8x32_ps(_mm256_castpd_ps(v), order));
+}
+
 }  // namespace
 
 __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKernelArgs& a) {
@@ -57,7 +84,7 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
   const float* image = depth.depth.data();
   std::int32_t* pixels = a.pixels;
   SupportCounts c;
-  int n_through = 0;
+  int n_through = 0, kept = 0;
   for (std::size_t r = 0; r < a.range_count; ++r) {
     const std::uint32_t begin = a.ranges[2 * r], end = a.ranges[2 * r + 1];
     for (std::uint32_t i = begin; i < end; i += 4) {
@@ -87,42 +114,39 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
       const __m256d vr = _mm256_add_pd(vt, _mm256_and_pd(_mm256_cmp_pd(_mm256_sub_pd(vf, vt), half, _CMP_GE_OQ), one));
       // v·width + u is an integer below 2^31: exact in double.
       const __m128i pixel = _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(vr, width), ur));
-      // The 64-bit lane masks narrowed to 32 bits (each half of a lane holds its mask).
-      const __m128 in32 = _mm_shuffle_ps(_mm_castpd_ps(_mm256_castpd256_pd128(in)), _mm_castpd_ps(_mm256_extractf128_pd(in, 1)),
-                                         _MM_SHUFFLE(2, 0, 2, 0));
-      // Scalar loads (masked-off lanes read pixel 0): faster than a gather instruction on Zen.
-      alignas(16) std::int32_t at[4];
-      _mm_store_si128(reinterpret_cast<__m128i*>(at), _mm_and_si128(pixel, _mm_castps_si128(in32)));
-      const __m128 zf = _mm_and_ps(_mm_set_ps(image[at[3]], image[at[2]], image[at[1]], image[at[0]]), in32);
-      const __m256d zd = _mm256_cvtps_pd(zf);
-      const __m256d dz = _mm256_sub_pd(zd, pz);
-      const __m256d finite = _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, zd), inf, _CMP_LT_OQ));
-      const __m256d inlier = _mm256_and_pd(in, _mm256_cmp_pd(_mm256_andnot_pd(sign, dz), tol, _CMP_LE_OQ));
-      const int through = _mm256_movemask_pd(_mm256_andnot_pd(inlier, _mm256_and_pd(finite, _mm256_cmp_pd(dz, margin, _CMP_GT_OQ))));
-      const int in_mask = _mm256_movemask_pd(inlier);
-      c.facing += __builtin_popcount(inside);
-      c.measured += __builtin_popcount(_mm256_movemask_pd(finite));
-      const int n_in = __builtin_popcount(in_mask);
-      c.inliers += n_in;
-      if (pixels != nullptr) {
-        const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[in_mask]));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(pixels), _mm_shuffle_epi8(pixel, order));
-        pixels += n_in;
-      }
-      {
-        const __m128i order = _mm_load_si128(reinterpret_cast<const __m128i*>(kCompress.shuffle[through]));
-        _mm_storeu_si128(reinterpret_cast<__m128i*>(a.kept_pixels + n_through), _mm_shuffle_epi8(pixel, order));
-        alignas(32) double zs[4];
-        _mm256_store_pd(zs, pz);
-        // Each lane to its slot among the selected ones (branch-free: unselected lanes are overwritten).
-        int at = n_through;
-        for (int k = 0; k < 4; ++k) {
-          a.kept_z[at] = zs[k];
-          at += (through >> k) & 1;
-        }
-        n_through = at;
-      }
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(a.kept_pixels + kept), compress_epi32(pixel, inside));
+      _mm256_storeu_pd(a.kept_z + kept, compress_pd(pz, inside));
+      kept += __builtin_popcount(inside);
     }
+  }
+  c.facing = kept;
+  // Second pass: the depths of the kept samples, four full lanes at a time, by scalar loads (faster
+  // than a gather instruction on Zen). The see-through candidates are compacted into the same
+  // buffers behind the read position (n_through <= k).
+  const __m128i lane32 = _mm_set_epi32(3, 2, 1, 0);
+  for (int k = 0; k < kept; k += 4) {
+    const __m128i valid32 = _mm_cmpgt_epi32(_mm_set1_epi32(kept - k), lane32);
+    const __m256d valid = _mm256_castsi256_pd(_mm256_cvtepi32_epi64(valid32));
+    const __m128i pixel = _mm_and_si128(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a.kept_pixels + k)), valid32);
+    const __m256d pz = _mm256_loadu_pd(a.kept_z + k);
+    alignas(16) std::int32_t at[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(at), pixel);
+    const __m256d zd = _mm256_cvtps_pd(_mm_set_ps(image[at[3]], image[at[2]], image[at[1]], image[at[0]]));
+    const __m256d dz = _mm256_sub_pd(zd, pz);
+    const __m256d finite = _mm256_and_pd(valid, _mm256_cmp_pd(_mm256_andnot_pd(sign, zd), inf, _CMP_LT_OQ));
+    const __m256d inlier = _mm256_and_pd(valid, _mm256_cmp_pd(_mm256_andnot_pd(sign, dz), tol, _CMP_LE_OQ));
+    const int through = _mm256_movemask_pd(_mm256_andnot_pd(inlier, _mm256_and_pd(finite, _mm256_cmp_pd(dz, margin, _CMP_GT_OQ))));
+    const int in_mask = _mm256_movemask_pd(inlier);
+    c.measured += __builtin_popcount(_mm256_movemask_pd(finite));
+    const int n_in = __builtin_popcount(in_mask);
+    c.inliers += n_in;
+    if (pixels != nullptr) {
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(pixels), compress_epi32(pixel, in_mask));
+      pixels += n_in;
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(a.kept_pixels + n_through), compress_epi32(pixel, through));
+    _mm256_storeu_pd(a.kept_z + n_through, compress_pd(pz, through));
+    n_through += __builtin_popcount(through);
   }
   // The 3x3 test of farther_around(), rows of four pixels masked to three inside the image.
   const __m128i three = _mm_set_epi32(0, -1, -1, -1);
