@@ -120,9 +120,18 @@ void group_samples(SurfaceSamples& s) {
   constexpr std::size_t kMaxGroup = 64;
   constexpr double kMinCos = 0.969;  // about 0.25 rad
   constexpr double kMaxReach = 0.04;  // m
+  // |d| <= kMaxReach exactly when |d|^2 <= this (the largest double whose rounded root is at most
+  // kMaxReach; the rounded root is monotonic): the same groups without a root per sample.
+  static const double kMaxReach2 = [] {
+    double t = kMaxReach * kMaxReach;
+    while (std::sqrt(t) > kMaxReach) t = std::nextafter(t, 0.0);
+    while (std::sqrt(std::nextafter(t, 1.0)) <= kMaxReach) t = std::nextafter(t, 1.0);
+    return t;
+  }();
+  s.groups.reserve(count / 16 + 1);
   for (std::size_t b = 0; b < count;) {
     std::size_t e = b + 1;
-    while (e < count && e - b < kMaxGroup && s.n_O[e].dot(s.n_O[b]) >= kMinCos && (s.p_O[e] - s.p_O[b]).norm() <= kMaxReach) ++e;
+    while (e < count && e - b < kMaxGroup && s.n_O[e].dot(s.n_O[b]) >= kMinCos && (s.p_O[e] - s.p_O[b]).squaredNorm() <= kMaxReach2) ++e;
     SampleGroup g;
     g.begin = static_cast<std::uint32_t>(b);
     g.end = static_cast<std::uint32_t>(e);

@@ -102,6 +102,68 @@ TEST(DepthSupport, TruePoseIsConfirmedAndAShiftedOneIsSeenThrough) {
 // Bitwise equal doubles (0.0 and -0.0 differ; no NaN arises from these finite inputs).
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
+// group_samples() as first written (a root per sample), which the faster one must reproduce bit for
+// bit: the same runs and bounds.
+std::vector<SampleGroup> plain_groups(const SurfaceSamples& s) {
+  std::vector<SampleGroup> out;
+  const std::size_t count = s.p_O.size();
+  for (std::size_t b = 0; b < count;) {
+    std::size_t e = b + 1;
+    while (e < count && e - b < 64 && s.n_O[e].dot(s.n_O[b]) >= 0.969 && (s.p_O[e] - s.p_O[b]).norm() <= 0.04) ++e;
+    SampleGroup g;
+    g.begin = static_cast<std::uint32_t>(b);
+    g.end = static_cast<std::uint32_t>(e);
+    Eigen::Vector3d lo = s.p_O[b], hi = s.p_O[b], n = Eigen::Vector3d::Zero();
+    for (std::size_t i = b; i < e; ++i) {
+      lo = lo.cwiseMin(s.p_O[i]);
+      hi = hi.cwiseMax(s.p_O[i]);
+      n += s.n_O[i];
+    }
+    g.centre_O = 0.5 * (lo + hi);
+    g.centre_norm = g.centre_O.norm();
+    g.normal_O = n.norm() > 1e-12 ? Eigen::Vector3d(n.normalized()) : Eigen::Vector3d(s.n_O[b].normalized());
+    for (std::size_t i = b; i < e; ++i) {
+      g.radius = std::max(g.radius, (s.p_O[i] - g.centre_O).norm());
+      g.cone = std::max(g.cone, (s.n_O[i] - g.normal_O).norm());
+    }
+    out.push_back(g);
+    b = e;
+  }
+  return out;
+}
+
+TEST(GroupSamples, RunsAndBoundsAreThoseOfThePlainForm) {
+  const ObjectModel casting = load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models" / "casting" / "casting.yaml");
+  std::vector<SurfaceSamples> sets = {sample_surface(casting, 0.004), sample_surface(casting, 0.008)};
+  // Points a random walk apart, many of them at about 4 cm from a run's first: both sides of the limit.
+  Rng rng(53);
+  SurfaceSamples walk;
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 20000; ++i) {
+    const Eigen::Vector3d step(standard_normal(rng), standard_normal(rng), standard_normal(rng));
+    p = i % 5 == 0 ? Eigen::Vector3d(walk.p_O.empty() ? p : walk.p_O[walk.p_O.size() - 1 - i % 3]) + 0.04 * step.normalized()
+                   : Eigen::Vector3d(p + 0.004 * step);
+    walk.p_O.push_back(p);
+    walk.n_O.push_back(Eigen::Vector3d(1.0, 0.1 * standard_normal(rng), 0.1 * standard_normal(rng)).normalized());
+  }
+  sets.push_back(walk);
+  std::size_t groups = 0;
+  long long mismatches = 0;
+  for (SurfaceSamples& s : sets) {
+    group_samples(s);
+    const std::vector<SampleGroup> want = plain_groups(s);
+    ASSERT_EQ(s.groups.size(), want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      const SampleGroup &g = s.groups[k], &w = want[k];
+      mismatches += g.begin != w.begin || g.end != w.end || !same_bits(g.radius, w.radius) || !same_bits(g.cone, w.cone) ||
+                    g.centre_O != w.centre_O || g.normal_O != w.normal_O || !same_bits(g.centre_norm, w.centre_norm);
+    }
+    groups += want.size();
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(groups, 1000u);
+}
+
 TEST(DepthSupport, PosedPairsAreBitForBitEigensExpressions) {
   Rng rng(5);
   int mismatches = 0;
