@@ -2,7 +2,11 @@
 // compacts the samples facing the camera inside the image, whose depths a second pass reads.
 // No fused multiply-add: the products and sums are those of the SSE2 path in the same order
 // (verify_detail.hpp); the target has no FMA and contraction is off for this file besides.
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
 #pragma GCC optimize("fp-contract=off")
+#endif
 
 #include "verify_simd.hpp"
 

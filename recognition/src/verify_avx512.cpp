@@ -1,9 +1,13 @@
 // depth_support() eight samples at a time (AVX-512F/DQ/VL): posed, projected and rounded in a first
 // pass that compacts the samples facing the camera inside the image, whose depths a second pass
-// gathers eight at a time (full vectors, loads that overlap).
+// reads eight at a time (full vectors; scalar loads, which beat a gather instruction on Zen).
 // No fused multiply-add: the products and sums are those of the SSE2 path in the same order
 // (verify_detail.hpp), and contraction is off for this file (the target allows FMA instructions).
+#if defined(__clang__)
+#pragma clang fp contract(off)
+#elif defined(__GNUC__)
 #pragma GCC optimize("fp-contract=off")
+#endif
 
 #include "verify_simd.hpp"
 
