@@ -12,6 +12,7 @@
 #include "binpick/recognition/recognize.hpp"
 #include "heap_frames.hpp"
 #include "../../recognition/src/recognize_detail.hpp"
+#include "../../recognition/src/simd_level.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -115,6 +116,7 @@ void BM_RecognizeHeapFrames(benchmark::State& state) {
   state.counters["refine_verify_ms_med"] = median_of(refine);
   state.counters["total_ms_med"] = median_of(total);
   state.counters["detected_per_frame"] = detected / static_cast<double>(n);
+  state.counters["simd_level"] = static_cast<double>(binpick::recognition::detail::simd_level());  // 0 sse2, 1 avx2, 2 avx512
 }
 
 // The stages after feature extraction alone (votes to verification), on features extracted once per

@@ -60,20 +60,64 @@ double rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
   return std::acos(std::clamp(0.5 * (tr - 1.0), -1.0, 1.0));
 }
 
-double symmetric_rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
-                                const std::vector<Eigen::Matrix3d>& symmetries, int* best) {
+namespace {
+
+// The largest trace of R_a^T R_b S over the symmetries (first index wins ties: deterministic), and
+// its S; the angle's cosine is (trace - 1) / 2.
+double best_trace(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries,
+                  int& best_i) {
   const Eigen::Matrix3d M = R_a.transpose() * R_b;
   double best_tr = symmetries.empty() ? M.trace() : -3.0;
-  int best_i = 0;
+  best_i = 0;
   for (std::size_t s = 0; s < symmetries.size(); ++s) {
     const double tr = (M * symmetries[s]).trace();
-    if (tr > best_tr + 1e-12) {  // first index wins ties: deterministic
+    if (tr > best_tr + 1e-12) {
       best_tr = tr;
       best_i = static_cast<int>(s);
     }
   }
+  return std::clamp(0.5 * (best_tr - 1.0), -1.0, 1.0);
+}
+
+}  // namespace
+
+double symmetric_rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
+                                const std::vector<Eigen::Matrix3d>& symmetries, int* best) {
+  int best_i = 0;
+  const double c = best_trace(R_a, R_b, symmetries, best_i);
   if (best) *best = best_i;
-  return std::acos(std::clamp(0.5 * (best_tr - 1.0), -1.0, 1.0));
+  return std::acos(c);
+}
+
+int closest_symmetry(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries) {
+  int best_i = 0;
+  best_trace(R_a, R_b, symmetries, best_i);
+  return best_i;
+}
+
+RotationAngleBound::RotationAngleBound(double angle) : angle_(angle), cos_(std::cos(angle)) {}
+
+int RotationAngleBound::side(double c) const {
+  // The arccosine is decreasing; 1e-9 is many orders beyond the rounding of either function.
+  if (c > cos_ + 1e-9) return 1;
+  if (c < cos_ - 1e-9) return -1;
+  return 0;
+}
+
+bool RotationAngleBound::at_most(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
+                                 const std::vector<Eigen::Matrix3d>& symmetries) const {
+  int best_i = 0;
+  const double c = best_trace(R_a, R_b, symmetries, best_i);
+  const int s = side(c);
+  return s != 0 ? s > 0 : std::acos(c) <= angle_;
+}
+
+bool RotationAngleBound::below(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
+                               const std::vector<Eigen::Matrix3d>& symmetries) const {
+  int best_i = 0;
+  const double c = best_trace(R_a, R_b, symmetries, best_i);
+  const int s = side(c);
+  return s != 0 ? s > 0 : std::acos(c) < angle_;
 }
 
 Eigen::Matrix3d fold_symmetry(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& symmetries, int* index) {

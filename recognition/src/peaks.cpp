@@ -18,8 +18,7 @@ void for_neighbours(const std::array<int, 3>& c, int radius, F&& f) {
 }
 
 Eigen::Matrix3d aligned(const Eigen::Matrix3d& R_ref, const Vote& v, const ObjectModel& model) {
-  int s = 0;
-  symmetric_rotation_angle(R_ref, v.R_CO_folded, model.symmetries, &s);
+  const int s = closest_symmetry(R_ref, v.R_CO_folded, model.symmetries);
   return model.symmetries.empty() ? v.R_CO_folded : Eigen::Matrix3d(v.R_CO_folded * model.symmetries[s]);
 }
 
@@ -33,8 +32,7 @@ Eigen::Matrix3d chordal_mean(const Eigen::Matrix3d& R_ref, const std::vector<int
 }  // namespace
 
 Eigen::Matrix3d rotation_for_vote(const Eigen::Matrix3d& R_peak, const Vote& v, const ObjectModel& model) {
-  int s = 0;
-  symmetric_rotation_angle(R_peak, v.R_CO, model.symmetries, &s);
+  const int s = closest_symmetry(R_peak, v.R_CO, model.symmetries);
   return model.symmetries.empty() ? R_peak : Eigen::Matrix3d(R_peak * model.symmetries[s].transpose());
 }
 
@@ -45,6 +43,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
     int sum;
   };
   const double radius = 1.5 * hough.bin();
+  const RotationAngleBound within_radius(radius), within_core(0.5 * hough.bin());
   std::vector<char> claimed(votes.size(), 0);
   std::vector<Peak> peaks;
   auto unclaimed_in = [&](const std::array<int, 3>& q) {
@@ -103,7 +102,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
         if (!claimed[i]) own.push_back(i);
       auto merged = [&](const Eigen::Matrix3d& R) -> Peak* {
         for (auto& p : peaks)
-          if (symmetric_rotation_angle(p.R_CO, R, model.symmetries) < radius) return &p;
+          if (within_radius.below(p.R_CO, R, model.symmetries)) return &p;
         return nullptr;
       };
       Eigen::Matrix3d seed = chordal_mean(votes[ref].R_CO_folded, near, votes, model);
@@ -112,7 +111,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
         // Same orientation as a stronger peak but far from it in r (the cube wraps at angle pi):
         // its votes join that peak.
         for (int i : near)
-          if (!claimed[i] && symmetric_rotation_angle(into->R_CO, votes[i].R_CO_folded, model.symmetries) <= radius) {
+          if (!claimed[i] && within_radius.at_most(into->R_CO, votes[i].R_CO_folded, model.symmetries)) {
             into->votes.push_back(i);
             claimed[i] = 1;
           }
@@ -124,7 +123,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
       peak.model = model_index;
       for_neighbours(c, 2, [&](const std::array<int, 3>& q) {
         for (int i : hough.votes_in(q))
-          if (!claimed[i] && symmetric_rotation_angle(seed, votes[i].R_CO_folded, model.symmetries) <= radius)
+          if (!claimed[i] && within_radius.at_most(seed, votes[i].R_CO_folded, model.symmetries))
             peak.votes.push_back(i);
       });
       if (peak.height() < params.low_threshold) continue;
@@ -133,7 +132,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
       // The rotation from the votes near the seed only: stray votes at the rim would bias the mean.
       std::vector<int> core;
       for (int i : peak.votes)
-        if (symmetric_rotation_angle(seed, votes[i].R_CO_folded, model.symmetries) <= 0.5 * hough.bin()) core.push_back(i);
+        if (within_core.at_most(seed, votes[i].R_CO_folded, model.symmetries)) core.push_back(i);
       peak.R_CO = chordal_mean(seed, core.empty() ? peak.votes : core, votes, model);
       peak.rotation_vector = hough.cell_center(c);
       peak.high = peak.height() >= params.high_threshold;

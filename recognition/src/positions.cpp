@@ -238,8 +238,7 @@ std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vect
     Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
     for (int i : members) {
       const Vote& v = votes[lines[i].vote];
-      int s = 0;
-      symmetric_rotation_angle(peak.R_CO, v.R_CO, model.symmetries, &s);
+      const int s = closest_symmetry(peak.R_CO, v.R_CO, model.symmetries);
       sum += model.symmetries.empty() ? v.R_CO : Eigen::Matrix3d(v.R_CO * model.symmetries[s]);
     }
     cl.R_CO = nearest_rotation(sum);

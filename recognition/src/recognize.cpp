@@ -792,6 +792,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     return a.peak_votes > b.peak_votes;
   });
   std::vector<Hypothesis> accepted;
+  const RotationAngleBound same_turn(2.0 * params.hough_bin);  // rotations this close are one orientation
   std::vector<SceneRef> explained;
   // Claims on a grid of kClaimCell-pixel cells: samples are a few pixels apart, so two poses of the
   // same surface confirm neighbouring pixels rather than the same ones.
@@ -855,7 +856,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     for (const auto& a : accepted) {
       if (!use_depth && overlap_fraction(h.features, a.features) >= 0.5) duplicate = true;
       if (a.model == h.model && (a.X_CO.translation() - h.X_CO.translation()).norm() < 0.1 * model_diameter(model) &&
-          symmetric_rotation_angle(a.X_CO.linear(), h.X_CO.linear(), model.symmetries) < 2.0 * params.hough_bin)
+          same_turn.below(a.X_CO.linear(), h.X_CO.linear(), model.symmetries))
         duplicate = true;
       // Two solids cannot share their centres: a differently turned pose there (e.g. the half turn
       // that maps a plane and a cylinder axis onto themselves) is the same object, weaker.
@@ -902,14 +903,14 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     bool duplicate = false;
     for (const auto& a : accepted) {
       if (a.model != h.model ||
-          symmetric_rotation_angle(a.X_CO.linear(), h.X_CO.linear(), model.symmetries) >= 2.0 * params.hough_bin)
+          !same_turn.below(a.X_CO.linear(), h.X_CO.linear(), model.symmetries))
         continue;
       for (const auto& p : h.positions)
         if ((p - a.X_CO.translation()).norm() < 0.25 * model_diameter(model)) duplicate = true;
     }
     for (const auto& k : kept_possible)
       if (k.model == h.model && overlap_fraction(h.features, k.features) >= 1.0 &&
-          symmetric_rotation_angle(k.X_CO.linear(), h.X_CO.linear(), model.symmetries) < 2.0 * params.hough_bin)
+          same_turn.below(k.X_CO.linear(), h.X_CO.linear(), model.symmetries))
         duplicate = true;
     if (!duplicate) kept_possible.push_back(std::move(h));
   }

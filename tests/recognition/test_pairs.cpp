@@ -54,4 +54,30 @@ TEST(FoldSymmetry, SymmetricRotationsShareOneRepresentative) {
 }
 
 }  // namespace
+// The bound answers as the angle itself does, also for rotations a hair either side of it (where
+// the arccosine decides) and for symmetric models; closest_symmetry() is the angle's own index.
+TEST(RotationAngleBound, AnswersAsTheAngleDoes) {
+  const ObjectModel box = testing::make_box_model({0.05, 0.03, 0.02}, true);
+  const std::vector<Eigen::Matrix3d> none;
+  int mismatches = 0, near_bound = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const double bound = 0.05 + 0.001 * (k % 500);
+    const RotationAngleBound b(bound);
+    const Eigen::Matrix3d A = testing::rot(Eigen::Vector3d(std::sin(k), std::cos(3.0 * k), 0.5 + 0.1 * (k % 7)), 0.01 * k);
+    // Offsets around the bound: well inside, a few ulps either side, exactly on it, well beyond.
+    const double offsets[] = {-0.02, -1e-12, -1e-15, 0.0, 1e-15, 1e-12, 0.02};
+    const double d = offsets[k % 7];
+    const Eigen::Matrix3d B = A * testing::rot(Eigen::Vector3d(std::cos(k), 0.3, std::sin(2.0 * k)), bound + d);
+    for (const auto* syms : {&none, &box.symmetries}) {
+      int best = -1;
+      const double angle = symmetric_rotation_angle(A, B, *syms, &best);
+      near_bound += std::abs(angle - bound) < 1e-9 ? 1 : 0;
+      mismatches += (b.at_most(A, B, *syms) != (angle <= bound)) + (b.below(A, B, *syms) != (angle < bound)) +
+                    (closest_symmetry(A, B, *syms) != best);
+    }
+  }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(near_bound, 500);  // the close cases were exercised
+}
+
 }  // namespace binpick::recognition

@@ -65,6 +65,26 @@ double rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b);
 double symmetric_rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
                                 const std::vector<Eigen::Matrix3d>& symmetries, int* best = nullptr);
 
+/// symmetric_rotation_angle()'s `best` alone, without the arccosine.
+int closest_symmetry(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries);
+
+/// Compares symmetric_rotation_angle() with a fixed bound, with the same answers: the cosine
+/// of the bound is taken once, and the arccosine only when the trace lies within 1e-9 of it (the
+/// hot loops of peak search and suppression compare thousands of rotations per frame).
+class RotationAngleBound {
+ public:
+  explicit RotationAngleBound(double angle);
+  /// symmetric_rotation_angle(R_a, R_b, symmetries) <= angle
+  [[nodiscard]] bool at_most(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries) const;
+  /// symmetric_rotation_angle(R_a, R_b, symmetries) < angle
+  [[nodiscard]] bool below(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries) const;
+
+ private:
+  // -1: clearly beyond the bound, +1: clearly within it, 0: too close to tell without the angle.
+  [[nodiscard]] int side(double half_trace_minus_one) const;
+  double angle_, cos_;
+};
+
 /// The canonical representative R·S (S in symmetries) closest to the identity; `index` gets S's index.
 Eigen::Matrix3d fold_symmetry(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& symmetries,
                               int* index = nullptr);
