@@ -131,6 +131,24 @@ def main():
         lines.append(f"| {name} | {fmt(v, 2)} | `{bname}` | {fmt(sc, 2)} |")
     lines.append("")
 
+    # ---- recognition per light-section heap frame (issue 6: total <= 20 ms on one core) ----
+    heap = gb_medians(os.path.join(out, "gb-recognition-heap.json")).get("BM_RecognizeHeapFrames")
+    if heap:
+        c = heap[1]
+        level = {0: "SSE2", 1: "AVX2", 2: "AVX-512"}.get(int(c.get("simd_level", -1)), "?")
+        lines.append("### Recognition per heap frame")
+        lines.append("")
+        lines.append(f"`BM_RecognizeHeapFrames`, pinned to one core: the whole `recognize()` (features to poses) on "
+                     f"{int(c.get('frames', 0))} light-section frames")
+        lines.append("of 20-casting heaps (`scenes/default.yaml`, seeds 1 and up, rendered above), per-frame medians of the")
+        lines.append(f"median repetition; vector build {level} (`BINPICK_SIMD` caps it). Target (issue 6): total ≤ 20 ms.")
+        lines.append("")
+        lines.append("| features (ms) | votes, peaks, positions, single faces, suppression (ms) | refine + verify (ms) | total (ms) | detected per frame |")
+        lines.append("|---:|---:|---:|---:|---:|")
+        lines.append(f"| {fmt(c.get('features_ms_med'), 2)} | {fmt(c.get('positions_ms_med'), 2)} | {fmt(c.get('refine_verify_ms_med'), 2)} "
+                     f"| {fmt(c.get('total_ms_med'), 2)} | {fmt(c.get('detected_per_frame'), 1)} |")
+        lines.append("")
+
     # ---- the closed loop (one run each, not repeated: a trial is seconds long) ----
     app = {}
     for b in (load(os.path.join(out, "gb-app.json"), {}) or {}).get("benchmarks", []):
