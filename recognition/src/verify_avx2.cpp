@@ -65,12 +65,7 @@ __attribute__((target("avx2"))) inline __m256d compress_pd(__m256d v, int mask) 
 }  // namespace
 
 __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKernelArgs& a) {
-  const double* X = a.x;
-  const double* Y = X + a.stride;
-  const double* Z = Y + a.stride;
-  const double* NX = Z + a.stride;
-  const double* NY = NX + a.stride;
-  const double* NZ = NY + a.stride;
+  const auto [X, Y, Z, NX, NY, NZ] = column_pointers(a.x, a.stride);
   const __m256d r00 = _mm256_set1_pd(a.R[0]), r01 = _mm256_set1_pd(a.R[1]), r02 = _mm256_set1_pd(a.R[2]);
   const __m256d r10 = _mm256_set1_pd(a.R[3]), r11 = _mm256_set1_pd(a.R[4]), r12 = _mm256_set1_pd(a.R[5]);
   const __m256d r20 = _mm256_set1_pd(a.R[6]), r21 = _mm256_set1_pd(a.R[7]), r22 = _mm256_set1_pd(a.R[8]);
@@ -176,12 +171,7 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
 }
 
 __attribute__((target("avx2"))) void search_keep_avx2(const SearchKeepArgs& a) {
-  const double* X = a.x;
-  const double* Y = X + a.stride;
-  const double* Z = Y + a.stride;
-  const double* NX = Z + a.stride;
-  const double* NY = NX + a.stride;
-  const double* NZ = NY + a.stride;
+  const auto [X, Y, Z, NX, NY, NZ] = column_pointers(a.x, a.stride);
   const __m256d r00 = _mm256_set1_pd(a.R[0]), r01 = _mm256_set1_pd(a.R[1]), r02 = _mm256_set1_pd(a.R[2]);
   const __m256d r10 = _mm256_set1_pd(a.R[3]), r11 = _mm256_set1_pd(a.R[4]), r12 = _mm256_set1_pd(a.R[5]);
   const __m256d r20 = _mm256_set1_pd(a.R[6]), r21 = _mm256_set1_pd(a.R[7]), r22 = _mm256_set1_pd(a.R[8]);

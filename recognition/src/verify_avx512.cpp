@@ -17,12 +17,7 @@
 namespace binpick::recognition::detail {
 
 __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_support_avx512(const SupportKernelArgs& a) {
-  const double* X = a.x;
-  const double* Y = X + a.stride;
-  const double* Z = Y + a.stride;
-  const double* NX = Z + a.stride;
-  const double* NY = NX + a.stride;
-  const double* NZ = NY + a.stride;
+  const auto [X, Y, Z, NX, NY, NZ] = column_pointers(a.x, a.stride);
   const __m512d r00 = _mm512_set1_pd(a.R[0]), r01 = _mm512_set1_pd(a.R[1]), r02 = _mm512_set1_pd(a.R[2]);
   const __m512d r10 = _mm512_set1_pd(a.R[3]), r11 = _mm512_set1_pd(a.R[4]), r12 = _mm512_set1_pd(a.R[5]);
   const __m512d r20 = _mm512_set1_pd(a.R[6]), r21 = _mm512_set1_pd(a.R[7]), r22 = _mm512_set1_pd(a.R[8]);
@@ -124,12 +119,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
 }
 
 __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) void search_keep_avx512(const SearchKeepArgs& a) {
-  const double* X = a.x;
-  const double* Y = X + a.stride;
-  const double* Z = Y + a.stride;
-  const double* NX = Z + a.stride;
-  const double* NY = NX + a.stride;
-  const double* NZ = NY + a.stride;
+  const auto [X, Y, Z, NX, NY, NZ] = column_pointers(a.x, a.stride);
   const __m512d r00 = _mm512_set1_pd(a.R[0]), r01 = _mm512_set1_pd(a.R[1]), r02 = _mm512_set1_pd(a.R[2]);
   const __m512d r10 = _mm512_set1_pd(a.R[3]), r11 = _mm512_set1_pd(a.R[4]), r12 = _mm512_set1_pd(a.R[5]);
   const __m512d r20 = _mm512_set1_pd(a.R[6]), r21 = _mm512_set1_pd(a.R[7]), r22 = _mm512_set1_pd(a.R[8]);

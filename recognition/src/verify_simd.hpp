@@ -10,6 +10,14 @@
 
 namespace binpick::recognition::detail {
 
+/// The six sample columns (x, y, z, nx, ny, nz) laid out `stride` apart from `x`.
+struct ColumnPointers {
+  const double *X, *Y, *Z, *NX, *NY, *NZ;
+};
+inline ColumnPointers column_pointers(const double* x, std::size_t stride) {
+  return {x, x + stride, x + 2 * stride, x + 3 * stride, x + 4 * stride, x + 5 * stride};
+}
+
 /// What a vector build reads: the sample columns (SurfaceSamples::columns), the runs of samples
 /// to test ([ranges[2k], ranges[2k + 1]), in order: the groups not skipped, consecutive ones
 /// merged), the pose, the intrinsics and the image.
