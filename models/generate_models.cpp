@@ -9,8 +9,8 @@
 #include <filesystem>
 
 int main(int argc, char** argv) {
-  const std::filesystem::path out = argc > 1 ? std::filesystem::path(argv[1])
-                                             : std::filesystem::path(BINPICK_SOURCE_DIR) / "models";
+  const std::filesystem::path out =
+      argc > 1 ? std::filesystem::path(argv[1]) : std::filesystem::path(BINPICK_SOURCE_DIR) / "models";
   try {
     binpick::generate_project_models(out);
   } catch (const binpick::InputError& e) {

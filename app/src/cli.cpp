@@ -37,8 +37,9 @@ Scene load_scene_or_default(const std::string& path) {
 }
 
 int run_cli(int argc, char** argv) {
-  CLI::App cli{"binpick: a headless, physics-based bin-picking simulator\n"
-               "(Hough-space object recognition tightly coupled with path planning)"};
+  CLI::App cli{
+      "binpick: a headless, physics-based bin-picking simulator\n"
+      "(Hough-space object recognition tightly coupled with path planning)"};
   cli.set_version_flag("--version", std::string("binpick ") + BINPICK_VERSION);
   cli.require_subcommand(1);
   bool verbose = false;
@@ -57,8 +58,10 @@ int run_cli(int argc, char** argv) {
 
   RecognizeCommand rec_cmd;
   auto* recognize = cli.add_subcommand("recognize", "Recognize objects in a depth image from disk (real-sensor path)");
-  recognize->add_option("--depth", rec_cmd.depth, "16-bit depth PNG (BOP depth_scale) or ASCII PLY cloud (camera frame)")->required();
-  recognize->add_option("--camera", rec_cmd.camera, "camera JSON (fx, fy, cx, cy, width, height, depth_scale[, X_WC])")->required();
+  recognize->add_option("--depth", rec_cmd.depth, "16-bit depth PNG (BOP depth_scale) or ASCII PLY cloud (camera frame)")
+      ->required();
+  recognize->add_option("--camera", rec_cmd.camera, "camera JSON (fx, fy, cx, cy, width, height, depth_scale[, X_WC])")
+      ->required();
   recognize->add_option("--model", rec_cmd.models, "model file(s) (YAML)")->required();
   recognize->add_option("--gt", rec_cmd.gt, "ground truth JSON to evaluate against");
   recognize->add_option("--scene", rec_cmd.scene, "scene YAML whose recognition parameters to use");
@@ -83,7 +86,8 @@ int run_cli(int argc, char** argv) {
   BatchCommand batch_cmd;
   std::string batch_condition;
   auto* trials = cli.add_subcommand("trials", "Seeded Monte-Carlo batch with Wilson intervals; resumable");
-  auto* gate = cli.add_subcommand("gate", "Run a batch; exit 1 when the lower Wilson bound of pick success is below --min-success");
+  auto* gate =
+      cli.add_subcommand("gate", "Run a batch; exit 1 when the lower Wilson bound of pick success is below --min-success");
   for (auto* sub : {trials, gate}) {
     sub->add_option("scene", batch_cmd.scene, "scene YAML (default: the embedded default scene)");
     sub->add_option("--trials", batch_cmd.options.trials, "number of trials")->check(CLI::Range(1, 1000000));
@@ -103,10 +107,13 @@ int run_cli(int argc, char** argv) {
   conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::Range(1, 1000000));
   conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
   conditions->add_option("--out", paper_cmd.out, "output folder");
-  auto* experiment = cli.add_subcommand("paper-experiment", "The paper's §8 experiment: three castings, object 3 hidden; checks the result");
+  auto* experiment =
+      cli.add_subcommand("paper-experiment", "The paper's §8 experiment: three castings, object 3 hidden; checks the result");
   experiment->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-experiment.yaml)");
   experiment->add_option("--out", paper_cmd.out, "output folder");
-  gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")->required()->check(CLI::Range(0.0, 1.0));
+  gate->add_option("--min-success", batch_cmd.min_success, "threshold for the lower 95 % Wilson bound")
+      ->required()
+      ->check(CLI::Range(0.0, 1.0));
 #endif
 
   try {

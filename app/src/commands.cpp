@@ -20,8 +20,12 @@ int validate_scene_files(const std::string& scene_path) {
   const TrialContext context = load_context(scene);
   std::printf("%s: ok (%d objects of %zu models, %s layout, %s sensor, condition %s%s)\n", scene_path.c_str(),
               scene.object_count(), scene.objects.size(),
-              scene.drop.layout == LayoutKind::kHeap ? "heap" : scene.drop.layout == LayoutKind::kPaperSim ? "paper-sim" : "explicit",
-              scene.sensor.preset == SensorPreset::kIdeal ? "ideal" : scene.sensor.preset == SensorPreset::kLightSection ? "light-section" : "kinect-like",
+              scene.drop.layout == LayoutKind::kHeap       ? "heap"
+              : scene.drop.layout == LayoutKind::kPaperSim ? "paper-sim"
+                                                           : "explicit",
+              scene.sensor.preset == SensorPreset::kIdeal          ? "ideal"
+              : scene.sensor.preset == SensorPreset::kLightSection ? "light-section"
+                                                                   : "kinect-like",
               to_string(scene.planning.condition), context.robot ? (", arm " + context.robot->name).c_str() : ", arm off");
   return 0;
 }
@@ -46,7 +50,8 @@ int run_recognize_command(const RecognizeCommand& command) {
   const std::filesystem::path depth_path = command.depth;
   std::string ext = depth_path.extension().string();
   for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const DepthImage depth = ext == ".ply" ? read_ply_as_depth(depth_path, camera.camera) : read_depth_with_camera(depth_path, camera);
+  const DepthImage depth =
+      ext == ".ply" ? read_ply_as_depth(depth_path, camera.camera) : read_depth_with_camera(depth_path, camera);
   std::vector<ObjectModel> models;
   for (const auto& m : command.models) models.push_back(load_model(m));
   const RecognitionParams params = command.scene.empty() ? RecognitionParams{} : load_scene(command.scene).recognition;
@@ -54,11 +59,12 @@ int run_recognize_command(const RecognizeCommand& command) {
   const auto& s = result.stats;
   std::printf("features %d planes + %d cylinders, %lld scene pairs, %lld votes (%.1f %% of pairs), %d high / %d low peaks\n",
               s.planes, s.cylinders, s.scene_pairs, s.votes, s.votes_pct_of_pairs, s.high_peaks, s.low_peaks);
-  std::printf("detected %zu objects, %zu possible objects, %.1f ms\n", result.detected.size(), result.possible.size(), s.total_ms);
+  std::printf("detected %zu objects, %zu possible objects, %.1f ms\n", result.detected.size(), result.possible.size(),
+              s.total_ms);
   for (std::size_t i = 0; i < result.detected.size(); ++i) {
     const auto& d = result.detected[i];
-    std::printf("  detected %zu: model %s at %s, %d votes, support %d\n", i, models[d.model].name.c_str(), to_string(d.X_WO).c_str(),
-                d.peak_votes, d.support);
+    std::printf("  detected %zu: model %s at %s, %d votes, support %d\n", i, models[d.model].name.c_str(),
+                to_string(d.X_WO).c_str(), d.peak_votes, d.support);
   }
   Json out = detections_to_json(result);
   if (!command.gt.empty()) out["evaluation"] = evaluate_against_file(models, result, command.gt);
@@ -66,7 +72,8 @@ int run_recognize_command(const RecognizeCommand& command) {
     const std::filesystem::path dir = command.out;
     std::filesystem::create_directories(dir);
     write_atomically(dir / "detections.json", [&](std::ostream& os) { os << out.dump(2) << '\n'; });
-    const Environment env = planning::build_environment(models, result.detected, result.possible, Condition::kDetectedPossible, BinParams{});
+    const Environment env =
+        planning::build_environment(models, result.detected, result.possible, Condition::kDetectedPossible, BinParams{});
     Environment objects_only;
     for (const auto& b : env.boxes)
       if (b.kind != BoxKind::kBin) objects_only.boxes.push_back(b);

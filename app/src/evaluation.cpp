@@ -12,8 +12,11 @@ Json evaluation_to_json(const recognition::EvaluationResult& e) {
     pr.push_back(Json{{"threshold", p.peak_threshold}, {"precision", p.precision}, {"recall", p.recall}});
   Json objects = Json::array();
   for (const auto& o : e.objects)
-    objects.push_back(Json{{"id", o.gt_id}, {"correct", o.correct}, {"mssd_relative", o.mssd_relative},
-                           {"rotation_error", o.rotation_error}, {"translation_error", o.translation_error},
+    objects.push_back(Json{{"id", o.gt_id},
+                           {"correct", o.correct},
+                           {"mssd_relative", o.mssd_relative},
+                           {"rotation_error", o.rotation_error},
+                           {"translation_error", o.translation_error},
                            {"covered_by_possible", o.covered_by_possible}});
   return Json{{"detections", e.detections},
               {"correct", e.correct},
@@ -45,8 +48,9 @@ Json evaluate_against_file(const std::vector<ObjectModel>& models, const recogni
   } catch (const Json::parse_error& e) {
     throw InputError(name + ": invalid JSON (byte " + std::to_string(e.byte) + ")");
   }
-  require_input(j.is_object() && j.contains("objects") && j["objects"].is_array(),
-                name + ": expected {\"objects\": [{\"id\", \"model\", \"X\" or \"position\"/\"rotation_vector\", \"visible_fraction\"}]}");
+  require_input(
+      j.is_object() && j.contains("objects") && j["objects"].is_array(),
+      name + ": expected {\"objects\": [{\"id\", \"model\", \"X\" or \"position\"/\"rotation_vector\", \"visible_fraction\"}]}");
   std::vector<recognition::GroundTruthObject> truth;
   for (const auto& o : j["objects"]) {
     recognition::GroundTruthObject g;

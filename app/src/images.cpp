@@ -39,8 +39,8 @@ void draw_box(RgbImage& image, const Camera& camera, const OrientedBox& box_W, s
     if (ok[e[0]] && ok[e[1]]) draw_line(image, px[e[0]].x(), px[e[0]].y(), px[e[1]].x(), px[e[1]].y(), r, g, b);
 }
 
-void write_overlay_png(const std::filesystem::path& path, const DepthImage& depth, const Camera& camera,
-                       const Environment& env, const recognition::RecognitionResult& result, const PickPlan* plan) {
+void write_overlay_png(const std::filesystem::path& path, const DepthImage& depth, const Camera& camera, const Environment& env,
+                       const recognition::RecognitionResult& result, const PickPlan* plan) {
   RgbImage image = depth_to_gray(depth);
   // Feature regions tinted so a reader sees what recognition segmented.
   const auto& f = result.features;
@@ -102,8 +102,10 @@ void write_hough_png(const std::filesystem::path& path, const std::vector<recogn
         for (int du = -half; du <= half; ++du) {
           const bool edge = std::abs(du) == half || std::abs(dv) == half;
           if (cu + du <= x0 || cu + du >= x0 + panel || cv + dv <= y0 || cv + dv >= y0 + panel) continue;
-          if (edge) image.set(cu + du, cv + dv, 0, 0, 0);
-          else image.set(cu + du, cv + dv, r, g, bl);
+          if (edge)
+            image.set(cu + du, cv + dv, 0, 0, 0);
+          else
+            image.set(cu + du, cv + dv, r, g, bl);
         }
     }
   }

@@ -35,7 +35,8 @@ Pose pose_from_json(const Json& j, const std::string& where) {
       p[i] = j["position"][i].get<double>();
     }
     if (j.contains("rotation_vector")) {
-      require_input(j["rotation_vector"].is_array() && j["rotation_vector"].size() == 3, where + ": key 'rotation_vector' must be 3 numbers");
+      require_input(j["rotation_vector"].is_array() && j["rotation_vector"].size() == 3,
+                    where + ": key 'rotation_vector' must be 3 numbers");
       for (int i = 0; i < 3; ++i) rv[i] = j["rotation_vector"][i].get<double>();
     }
     X.translation() = p;
@@ -63,9 +64,14 @@ Json recognition_stats_to_json(const recognition::RecognitionStats& s) {
               {"face_poses", s.face_poses},
               {"faces_held", s.faces_held},
               {"hough_bytes", s.hough_bytes},
-              {"ms", {{"features", s.features_ms}, {"voting", s.voting_ms}, {"peaks", s.peaks_ms},
-                      {"positions", s.positions_ms}, {"possible", s.possible_ms}, {"refine", s.refine_ms},
-                      {"total", s.total_ms}}}};
+              {"ms",
+               {{"features", s.features_ms},
+                {"voting", s.voting_ms},
+                {"peaks", s.peaks_ms},
+                {"positions", s.positions_ms},
+                {"possible", s.possible_ms},
+                {"refine", s.refine_ms},
+                {"total", s.total_ms}}}};
 }
 
 Json detections_to_json(const recognition::RecognitionResult& result) {

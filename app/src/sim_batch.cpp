@@ -43,9 +43,12 @@ std::vector<Json> read_complete_lines(const std::filesystem::path& path) {
 
 std::string format_duration(double seconds) {
   char buf[32];
-  if (seconds >= 3600) std::snprintf(buf, sizeof(buf), "%dh%02dm", static_cast<int>(seconds / 3600), static_cast<int>(seconds / 60) % 60);
-  else if (seconds >= 60) std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(seconds / 60), static_cast<int>(seconds) % 60);
-  else std::snprintf(buf, sizeof(buf), "%.0fs", seconds);
+  if (seconds >= 3600)
+    std::snprintf(buf, sizeof(buf), "%dh%02dm", static_cast<int>(seconds / 3600), static_cast<int>(seconds / 60) % 60);
+  else if (seconds >= 60)
+    std::snprintf(buf, sizeof(buf), "%dm%02ds", static_cast<int>(seconds / 60), static_cast<int>(seconds) % 60);
+  else
+    std::snprintf(buf, sizeof(buf), "%.0fs", seconds);
   return buf;
 }
 
@@ -72,7 +75,8 @@ Json run_batch(const TrialContext& context, const BatchOptions& options) {
                                                old[key].dump() + ", now " + meta[key].dump() + ")");
     records = read_complete_lines(jsonl_path);
     for (std::size_t i = 0; i < records.size(); ++i)
-      require_input(records[i]["trial"].get<std::size_t>() == i, jsonl_path.string() + ": trials out of order at line " + std::to_string(i + 1));
+      require_input(records[i]["trial"].get<std::size_t>() == i,
+                    jsonl_path.string() + ": trials out of order at line " + std::to_string(i + 1));
     if (records.size() > static_cast<std::size_t>(options.trials)) records.resize(options.trials);
     timings = read_complete_lines(timings_path);
     spdlog::info("resuming: {} of {} trials already done", records.size(), options.trials);
@@ -132,8 +136,9 @@ Json run_batch(const TrialContext& context, const BatchOptions& options) {
           const auto& r = records.back();
           std::fprintf(stderr, "trial %d/%d: %s\n", written, options.trials,
                        r.value("status", "") == "ok"
-                           ? (std::to_string(r["successes"].get<int>()) + "/" + std::to_string(r["attempts"].get<int>()) + " picks, " +
-                              r["stop"].get<std::string>()).c_str()
+                           ? (std::to_string(r["successes"].get<int>()) + "/" + std::to_string(r["attempts"].get<int>()) +
+                              " picks, " + r["stop"].get<std::string>())
+                                 .c_str()
                            : ("error: " + r.value("error", std::string("?"))).c_str());
         }
       }

@@ -46,12 +46,14 @@ int run_render_command(const RenderCommand& command) {
   }
   Json support = Json::array();
   for (const auto& [upper, lower] : world.support_graph()) support.push_back({upper, lower});
-  const Json gt_file{{"objects", gt}, {"support", support}, {"settled", settled.settled}, {"settle_time", settled.settle_time},
+  const Json gt_file{{"objects", gt},
+                     {"support", support},
+                     {"settled", settled.settled},
+                     {"settle_time", settled.settle_time},
                      {"left_bin", settled.left_bin}};
   write_atomically(dir / "scene_gt.json", [&](std::ostream& os) { os << gt_file.dump(2) << '\n'; });
-  std::printf("%zu objects settled in %.2f s (simulated)%s; %zu of %d pixels have a return\n", truth.size(),
-              settled.settle_time, settled.settled ? "" : " (not fully settled)", depth.valid_count(),
-              depth.width * depth.height);
+  std::printf("%zu objects settled in %.2f s (simulated)%s; %zu of %d pixels have a return\n", truth.size(), settled.settle_time,
+              settled.settled ? "" : " (not fully settled)", depth.valid_count(), depth.width * depth.height);
   std::printf("wrote %s/{depth.png, camera.json, label.png, cloud.ply, depth_color.png, depth_ideal_color.png, scene_gt.json}\n",
               dir.string().c_str());
   return 0;
@@ -78,7 +80,8 @@ int run_run_command(const RunCommand& command) {
     std::string outcome = pick["outcome"].get<std::string>();
     if (pick.contains("hit")) outcome += " (" + pick["hit"].get<std::string>() + " " + pick["hit_part"].get<std::string>() + ")";
     if (pick.contains("shaken")) outcome += ", bin shaken";
-    if (pick.contains("target_actual") && pick["outcome"] == "success") outcome += " object " + std::to_string(pick["target_actual"].get<int>());
+    if (pick.contains("target_actual") && pick["outcome"] == "success")
+      outcome += " object " + std::to_string(pick["target_actual"].get<int>());
     std::printf("  %4d  %6d  %6d  %5lld  %8d  %8d  %8zu  %s\n", pick["attempt"].get<int>() + 1, pick["in_bin"].get<int>(),
                 r["planes"].get<int>(), r["votes"].get<long long>(), r["detected"].get<int>(), r["possible"].get<int>(),
                 pick["rejected"].size(), outcome.c_str());
@@ -93,8 +96,9 @@ int run_run_command(const RunCommand& command) {
   std::printf("\n%d of %d objects picked in %d attempts; trial ended: %s\n", out.record["successes"].get<int>(),
               out.record["objects"].get<int>(), out.record["attempts"].get<int>(), out.record["stop"].get<std::string>().c_str());
   std::fputs(format_summary(summary).c_str(), stdout);
-  std::printf("wrote %s/{picks.jsonl, summary.json, timings.json, depth.png, camera.json, depth_color.png, overlay.png, hough.png}\n",
-              dir.string().c_str());
+  std::printf(
+      "wrote %s/{picks.jsonl, summary.json, timings.json, depth.png, camera.json, depth_color.png, overlay.png, hough.png}\n",
+      dir.string().c_str());
   return 0;
 }
 

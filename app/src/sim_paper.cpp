@@ -53,8 +53,8 @@ std::string row(const char* name, const char* paper, const Spread& s, const char
 }  // namespace
 
 int run_paper_sim20_command(const PaperCommand& command) {
-  const Scene scene = load_scene_or_default(command.scene.empty() ? std::string(BINPICK_SOURCE_DIR) + "/scenes/paper-sim20.yaml"
-                                                                  : command.scene);
+  const Scene scene =
+      load_scene_or_default(command.scene.empty() ? std::string(BINPICK_SOURCE_DIR) + "/scenes/paper-sim20.yaml" : command.scene);
   const TrialContext context = load_context(scene);
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
@@ -88,12 +88,14 @@ int run_paper_sim20_command(const PaperCommand& command) {
     covered.push_back(e.undetected_covered);
     recall.push_back(e.recall_visible);
     ms.push_back(elapsed);
-    per_seed.push_back(Json{{"seed", seed}, {"objects", view.instances.size()}, {"stats", recognition_stats_to_json(s)},
+    per_seed.push_back(Json{{"seed", seed},
+                            {"objects", view.instances.size()},
+                            {"stats", recognition_stats_to_json(s)},
                             {"evaluation", evaluation_to_json_brief(e)}});
     if (k == 0) {
       write_hough_png(dir / "sim20_hough.png", rec.hough);
-      const Environment env = planning::build_environment(context.models, rec.detected, rec.possible,
-                                                          Condition::kDetectedPossible, scene.bin);
+      const Environment env =
+          planning::build_environment(context.models, rec.detected, rec.possible, Condition::kDetectedPossible, scene.bin);
       write_overlay_png(dir / "sim20_overlay.png", depth, camera, env, rec, nullptr);
       write_depth_colormap_png(depth, dir / "sim20_depth.png");
     }
@@ -135,9 +137,10 @@ int run_paper_conditions_command(const PaperCommand& command) {
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
   std::ostringstream md;
-  md << command.trials << " trials per condition on '" << scene.name << "' (" << scene.object_count()
-     << " objects, seed " << scene.seed << "); Wilson 95 % intervals.\n\n"
-     << "| condition | picks | pick success | collisions per pick | collisions with undetected objects per pick | bin clearance |\n"
+  md << command.trials << " trials per condition on '" << scene.name << "' (" << scene.object_count() << " objects, seed "
+     << scene.seed << "); Wilson 95 % intervals.\n\n"
+     << "| condition | picks | pick success | collisions per pick | collisions with undetected objects per pick | bin clearance "
+        "|\n"
      << "|---|---|---|---|---|---|\n";
   for (const Condition c : {Condition::kKnown, Condition::kDetected, Condition::kDetectedPossible}) {
     BatchOptions options;

@@ -99,13 +99,13 @@ std::string mm(double metres) {
 struct Attempt {
   Condition condition = Condition::kDetectedPossible;
   Json pick;
-  int first_candidate = -1;          ///< detected index of the first candidate tried
-  int first_truth = -1;              ///< its ground-truth id
+  int first_candidate = -1;  ///< detected index of the first candidate tried
+  int first_truth = -1;      ///< its ground-truth id
   bool first_rejected_possible = false;
-  int possible_truth = -1;           ///< ground truth nearest the possible box that rejected it
+  int possible_truth = -1;  ///< ground truth nearest the possible box that rejected it
   double possible_distance = 0.0;
-  int target_truth = -1;             ///< ground truth under the picked target (nearest pose)
-  std::string tried;                 ///< "candidate -> reason" lines for the table
+  int target_truth = -1;  ///< ground truth under the picked target (nearest pose)
+  std::string tried;      ///< "candidate -> reason" lines for the table
 };
 
 Attempt judge(const TrialContext& context, const FirstFrame& f, Condition condition, const Json& pick) {
@@ -121,7 +121,8 @@ Attempt judge(const TrialContext& context, const FirstFrame& f, Condition condit
   }
   const bool found = pick.contains("target");
   // The target was tried last; after rejections of its other grasps it is already at the end.
-  if (found && (candidates.empty() || candidates.back() != pick["target"].get<int>())) candidates.push_back(pick["target"].get<int>());
+  if (found && (candidates.empty() || candidates.back() != pick["target"].get<int>()))
+    candidates.push_back(pick["target"].get<int>());
   if (!candidates.empty()) {
     a.first_candidate = candidates.front();
     a.first_truth = truth_of_detected(context, f, a.first_candidate).first;
@@ -172,8 +173,8 @@ std::string outcome_text(const Json& pick) {
 }  // namespace
 
 int run_paper_experiment_command(const PaperCommand& command) {
-  const Scene scene = load_scene_or_default(command.scene.empty() ? std::string(BINPICK_SOURCE_DIR) + "/scenes/paper-experiment.yaml"
-                                                                  : command.scene);
+  const Scene scene = load_scene_or_default(
+      command.scene.empty() ? std::string(BINPICK_SOURCE_DIR) + "/scenes/paper-experiment.yaml" : command.scene);
   const TrialContext context = load_context(scene);
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
@@ -191,10 +192,11 @@ int run_paper_experiment_command(const PaperCommand& command) {
     const Json& pick = picks[0];
     if (pick["recognition"]["detected"].get<int>() != static_cast<int>(frame.rec.detected.size()) ||
         pick["recognition"]["possible"].get<int>() != static_cast<int>(frame.rec.possible.size()))
-      spdlog::warn("paper-experiment: the judging frame ({} detected, {} possible) differs from the trial's ({}, {}); "
-                   "ground-truth names may be wrong",
-                   frame.rec.detected.size(), frame.rec.possible.size(), pick["recognition"]["detected"].get<int>(),
-                   pick["recognition"]["possible"].get<int>());
+      spdlog::warn(
+          "paper-experiment: the judging frame ({} detected, {} possible) differs from the trial's ({}, {}); "
+          "ground-truth names may be wrong",
+          frame.rec.detected.size(), frame.rec.possible.size(), pick["recognition"]["detected"].get<int>(),
+          pick["recognition"]["possible"].get<int>());
     attempts.push_back(judge(context, frame, c, pick));
   }
 
@@ -203,7 +205,8 @@ int run_paper_experiment_command(const PaperCommand& command) {
   const Attempt& det = attempts[1];
   const int highest = frame.order.empty() ? -1 : frame.order.front();
   std::vector<std::string> failed;
-  if (highest < 0 || dp.first_candidate != highest) failed.push_back("the first candidate tried is not the highest detected object");
+  if (highest < 0 || dp.first_candidate != highest)
+    failed.push_back("the first candidate tried is not the highest detected object");
   if (dp.first_truth != 0) failed.push_back("the first candidate is " + paper_name(dp.first_truth) + ", not object 1");
   // The paper's object 3 is hidden: recognition must not find it (within 2 cm of its centre).
   for (std::size_t i = 0; i < frame.rec.detected.size(); ++i) {
@@ -213,9 +216,12 @@ int run_paper_experiment_command(const PaperCommand& command) {
       break;
     }
   }
-  if (!dp.first_rejected_possible) failed.push_back("the first candidate was not rejected because of a possible object");
-  else if (dp.possible_truth != 2) failed.push_back("the possible box that rejected it lies on " + paper_name(dp.possible_truth) + ", not object 3");
-  if (dp.pick.value("target_actual", -1) != 1) failed.push_back("the object grasped is " + paper_name(dp.pick.value("target_actual", -1)) + ", not object 2");
+  if (!dp.first_rejected_possible)
+    failed.push_back("the first candidate was not rejected because of a possible object");
+  else if (dp.possible_truth != 2)
+    failed.push_back("the possible box that rejected it lies on " + paper_name(dp.possible_truth) + ", not object 3");
+  if (dp.pick.value("target_actual", -1) != 1)
+    failed.push_back("the object grasped is " + paper_name(dp.pick.value("target_actual", -1)) + ", not object 2");
   if (dp.pick["outcome"] != "success") failed.push_back("the pick's outcome is " + outcome_text(dp.pick) + ", not success");
 
   std::ostringstream md;
@@ -224,19 +230,24 @@ int run_paper_experiment_command(const PaperCommand& command) {
      << frame.rec.stats.votes << " votes, " << frame.rec.detected.size() << " detected, " << frame.rec.possible.size()
      << " possible objects. Object n = drop.placed[n-1]; ground truth is used only for these names and the visible fractions (";
   for (std::size_t i = 0; i < frame.truth.size(); ++i)
-    md << (i ? ", " : "") << paper_name(frame.truth[i].id) << " " << static_cast<int>(std::lround(100 * frame.truth[i].visible_fraction)) << " %";
+    md << (i ? ", " : "") << paper_name(frame.truth[i].id) << " "
+       << static_cast<int>(std::lround(100 * frame.truth[i].visible_fraction)) << " %";
   md << ").\n\n";
   md << "| condition | candidates tried, in order | target | object grasped | outcome |\n|---|---|---|---|---|\n";
   for (const Attempt& a : attempts) {
     std::string tried = a.tried;
-    for (std::size_t p = tried.find('\n'); p != std::string::npos && p + 1 < tried.size(); p = tried.find('\n', p)) tried.replace(p, 1, "<br>");
+    for (std::size_t p = tried.find('\n'); p != std::string::npos && p + 1 < tried.size(); p = tried.find('\n', p))
+      tried.replace(p, 1, "<br>");
     if (!tried.empty() && tried.back() == '\n') tried.pop_back();
     md << "| " << to_string(a.condition) << " | " << (tried.empty() ? "—" : tried) << " | "
-       << (a.pick.contains("target") ? "detected " + std::to_string(a.pick["target"].get<int>()) + " (" + paper_name(a.target_truth) + ")" : "none")
+       << (a.pick.contains("target")
+               ? "detected " + std::to_string(a.pick["target"].get<int>()) + " (" + paper_name(a.target_truth) + ")"
+               : "none")
        << " | " << paper_name(a.pick.value("target_actual", -1)) << " | " << outcome_text(a.pick) << " |\n";
   }
   md << "\nPaper (Fig. 16): object 1 rejected because of the possible object representing object 3; object 2 picked.\n";
-  md << "Contrast (Fig. 8), detected only: target " << paper_name(det.target_truth) << ", outcome " << outcome_text(det.pick) << ".\n";
+  md << "Contrast (Fig. 8), detected only: target " << paper_name(det.target_truth) << ", outcome " << outcome_text(det.pick)
+     << ".\n";
   md << "\nVerdict: " << (failed.empty() ? "the paper's result holds." : "the paper's result does NOT hold:") << "\n";
   for (const auto& f : failed) md << "- " << f << "\n";
   md << "\n| detected + possible | detected only |\n|---|---|\n"

@@ -50,15 +50,20 @@ std::string classify_hit(const ObjectModel& model, const Pose& X_WO, const Envir
 }
 
 Json stats_json(const recognition::RecognitionStats& s) {
-  return Json{{"planes", s.planes},        {"cylinders", s.cylinders},   {"scene_pairs", s.scene_pairs},
-              {"comparisons", s.comparisons}, {"votes", s.votes},        {"peaks", s.peaks},
-              {"high_peaks", s.high_peaks}, {"low_peaks", s.low_peaks}, {"detected", s.detected},
+  return Json{{"planes", s.planes},           {"cylinders", s.cylinders}, {"scene_pairs", s.scene_pairs},
+              {"comparisons", s.comparisons}, {"votes", s.votes},         {"peaks", s.peaks},
+              {"high_peaks", s.high_peaks},   {"low_peaks", s.low_peaks}, {"detected", s.detected},
               {"possible", s.possible}};
 }
 
 Json rejection_json(const Rejection& r) {
-  return Json{{"candidate", r.candidate}, {"reason", r.reason}, {"part", r.part}, {"hit", to_string(r.hit_kind)},
-              {"hit_source", r.hit_source}, {"at", std::round(r.at_fraction * 1000) / 1000}, {"detail", r.detail}};
+  return Json{{"candidate", r.candidate},
+              {"reason", r.reason},
+              {"part", r.part},
+              {"hit", to_string(r.hit_kind)},
+              {"hit_source", r.hit_source},
+              {"at", std::round(r.at_fraction * 1000) / 1000},
+              {"detail", r.detail}};
 }
 
 }  // namespace
@@ -104,13 +109,22 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   std::vector<Pose> failed_targets;
   constexpr double kSameTargetDistance = 0.01;  // m
   constexpr double kSameTargetAngle = 0.2;      // rad
-  Frame frame;  // reused: fresh 6 MB buffers every frame would cost page faults
+  Frame frame;                                  // reused: fresh 6 MB buffers every frame would cost page faults
   DepthImage depth;
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
-    if (remaining.empty()) { stop = "bin-empty"; break; }
-    if (attempts >= scene.loop.max_attempts) { stop = "max-attempts"; break; }
-    if (consecutive_failures >= scene.loop.max_consecutive_failures) { stop = "consecutive-failures"; break; }
+    if (remaining.empty()) {
+      stop = "bin-empty";
+      break;
+    }
+    if (attempts >= scene.loop.max_attempts) {
+      stop = "max-attempts";
+      break;
+    }
+    if (consecutive_failures >= scene.loop.max_consecutive_failures) {
+      stop = "consecutive-failures";
+      break;
+    }
 
     // --- the simulator's side: render what the sensor would see
     const auto truth = world.ground_truth();
@@ -128,8 +142,9 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
     // --- planning: recognition's output (ground truth only in `known`)
     ts = std::chrono::steady_clock::now();
-    const Environment env = planning::build_environment(context.models, rec.detected, rec.possible, condition, scene.bin,
-                                                        condition == Condition::kKnown ? view.known_objects() : std::vector<std::pair<int, Pose>>{});
+    const Environment env =
+        planning::build_environment(context.models, rec.detected, rec.possible, condition, scene.bin,
+                                    condition == Condition::kKnown ? view.known_objects() : std::vector<std::pair<int, Pose>>{});
     std::vector<int> skipped;
     const planning::Ranker ranker = [&](const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected) {
       std::vector<int> order;
@@ -163,8 +178,11 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     {
       // Judged afterwards against ground truth; nothing here reaches recognition or planning.
       const auto e = recognition::evaluate(context.models, rec, sensor.ground_truth(frame, view));
-      pick["evaluation"] = Json{{"correct", e.correct}, {"false", e.false_detections}, {"visible", e.visible_objects},
-                                {"visible_correct", e.visible_correct}, {"undetected_covered", e.undetected_covered},
+      pick["evaluation"] = Json{{"correct", e.correct},
+                                {"false", e.false_detections},
+                                {"visible", e.visible_objects},
+                                {"visible_correct", e.visible_correct},
+                                {"undetected_covered", e.undetected_covered},
                                 {"undetected", e.undetected}};
     }
     Json rejected = Json::array();

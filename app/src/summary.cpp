@@ -12,7 +12,8 @@ Json interval_json(const Interval& i) { return Json{{"rate", i.estimate}, {"low"
 }  // namespace
 
 Json summarize(const std::vector<Json>& records, const std::vector<Json>& timings) {
-  long long trials = 0, errors = 0, attempts = 0, successes = 0, cleared = 0, objects = 0, picked = 0, grasp_misses = 0, shakes = 0;
+  long long trials = 0, errors = 0, attempts = 0, successes = 0, cleared = 0, objects = 0, picked = 0, grasp_misses = 0,
+            shakes = 0;
   std::map<std::string, long long> hits{{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
   std::map<std::string, long long> outcomes, stops;
   for (const auto& r : records) {

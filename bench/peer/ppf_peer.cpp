@@ -40,12 +40,12 @@ using Json = nlohmann::json;
 constexpr double kModelPointsPerM2 = 1.0e6;
 constexpr int kModelMinPoints = 20000;
 // Defaults; --sampling, --scene-voxel and --ref-step override them (documented in PERFORMANCE.md).
-double kSamplingStep = 0.05;             // relativeSamplingStep: 4 mm (block), 6 mm (casting); Drost's 0.05
-double kDistanceStep = 0.05;             // relativeDistanceStep: PPF distance bin = sampling step
-constexpr int kNumAngles = 30;           // 12° bins for the normal angles and alpha (Drost's 30)
-double kSceneVoxel = 0.05;               // scene voxel, × diameter: the model's step (OpenCV's match pairs
-                                         // every reference point with every scene point: keep it coarse)
-double kSceneKeypointStep = 1.0 / 5.0;   // every 5th sampled scene point is a reference point
+double kSamplingStep = 0.05;            // relativeSamplingStep: 4 mm (block), 6 mm (casting); Drost's 0.05
+double kDistanceStep = 0.05;            // relativeDistanceStep: PPF distance bin = sampling step
+constexpr int kNumAngles = 30;          // 12° bins for the normal angles and alpha (Drost's 30)
+double kSceneVoxel = 0.05;              // scene voxel, × diameter: the model's step (OpenCV's match pairs
+                                        // every reference point with every scene point: keep it coarse)
+double kSceneKeypointStep = 1.0 / 5.0;  // every 5th sampled scene point is a reference point
 // Cluster poses closer than 0.1·diameter and 2 angle bins (24°): the same tolerance as the metric.
 // OpenCV's defaults are sampling_step_relative as an absolute distance and 360/angle_step "degrees"
 // converted to radians (~30 rad), i.e. everything in one cluster.
@@ -71,9 +71,12 @@ Args parse(int argc, char** argv) {
     } else if ((s == "--sampling" || s == "--scene-voxel" || s == "--ref-step") && i + 1 < argc) {
       const double v = std::atof(argv[++i]);
       require_input(v > 0.0 && v <= 1000.0, "binpick_ppf_peer: " + s + " " + argv[i] + ": expected a positive number");
-      if (s == "--sampling") kSamplingStep = kDistanceStep = v;
-      else if (s == "--scene-voxel") kSceneVoxel = v;
-      else kSceneKeypointStep = 1.0 / std::max(1.0, v);
+      if (s == "--sampling")
+        kSamplingStep = kDistanceStep = v;
+      else if (s == "--scene-voxel")
+        kSceneVoxel = v;
+      else
+        kSceneKeypointStep = 1.0 / std::max(1.0, v);
     } else if (!s.empty() && s[0] == '-') {
       throw InputError("binpick_ppf_peer: unknown option " + s + " (expected --model M.yaml --out F.json DIR...)");
     } else {
@@ -102,8 +105,8 @@ cv::Mat sample_mesh(const binpick::TriangleMesh& mesh, binpick::Rng& rng) {
     const Eigen::Vector3i& f = mesh.triangles[t];
     double a = binpick::uniform01(rng), b = binpick::uniform01(rng);
     if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;
-    const Eigen::Vector3d p = mesh.vertices[f[0]] + a * (mesh.vertices[f[1]] - mesh.vertices[f[0]]) +
-                              b * (mesh.vertices[f[2]] - mesh.vertices[f[0]]);
+    const Eigen::Vector3d p =
+        mesh.vertices[f[0]] + a * (mesh.vertices[f[1]] - mesh.vertices[f[0]]) + b * (mesh.vertices[f[2]] - mesh.vertices[f[0]]);
     const Eigen::Vector3d nn = mesh.face_normal(t);
     float* row = pc.ptr<float>(i);
     for (int k = 0; k < 3; ++k) row[k] = static_cast<float>(p[k]), row[3 + k] = static_cast<float>(nn[k]);
@@ -152,7 +155,8 @@ cv::Mat scene_cloud(const binpick::DepthImage& depth, const binpick::Camera& cam
   const Eigen::Isometry3d& X_WC = camera.X_WC;
   for (int v = s; v < h - s; ++v)
     for (int u = s; u < w - s; ++u) {
-      if (!depth.valid(u, v) || !depth.valid(u - s, v) || !depth.valid(u + s, v) || !depth.valid(u, v - s) || !depth.valid(u, v + s))
+      if (!depth.valid(u, v) || !depth.valid(u - s, v) || !depth.valid(u + s, v) || !depth.valid(u, v - s) ||
+          !depth.valid(u, v + s))
         continue;
       const double z = depth.at(u, v);
       const double jump = kMaxJumpRel * z;
@@ -241,17 +245,23 @@ int run(const Args& args) {
   const double train_ms = ms_since(t_train);
   // ICP registers a model cloud at twice the training density.
   const cv::Mat model_icp = voxel_average(model_dense, kSamplingStep * d / 2);
-  spdlog::info("peer: trained on {} points ({} mesh samples) in {:.0f} ms (ICP model {} points)", model_pc.rows,
-               model_dense.rows, train_ms, model_icp.rows);
+  spdlog::info("peer: trained on {} points ({} mesh samples) in {:.0f} ms (ICP model {} points)", model_pc.rows, model_dense.rows,
+               train_ms, model_icp.rows);
 
   Json out{{"model", args.model},
            {"train_ms", train_ms},
-           {"model_points", model_pc.rows}, {"mesh_samples", model_dense.rows},
+           {"model_points", model_pc.rows},
+           {"mesh_samples", model_dense.rows},
            {"settings",
-            {{"relativeSamplingStep", kSamplingStep}, {"relativeDistanceStep", kDistanceStep}, {"numAngles", kNumAngles},
-             {"relativeSceneSampleStep", kSceneKeypointStep}, {"scene_voxel_m", kSceneVoxel * d},
-             {"cluster_position_m", kClusterPosition * d}, {"cluster_rotation_rad", kClusterRotationRad},
-             {"candidates_per_object", kCandidatesPerObject}, {"floor_crop_m", kFloorCrop}}},
+            {{"relativeSamplingStep", kSamplingStep},
+             {"relativeDistanceStep", kDistanceStep},
+             {"numAngles", kNumAngles},
+             {"relativeSceneSampleStep", kSceneKeypointStep},
+             {"scene_voxel_m", kSceneVoxel * d},
+             {"cluster_position_m", kClusterPosition * d},
+             {"cluster_rotation_rad", kClusterRotationRad},
+             {"candidates_per_object", kCandidatesPerObject},
+             {"floor_crop_m", kFloorCrop}}},
            {"scenes", Json::array()}};
 
   for (const std::string& dir_s : args.dirs) {
@@ -338,9 +348,11 @@ int run(const Args& args) {
                  e0.recall_visible, e0.precision, terr.empty() ? 0.0 : 1000 * terr[terr.size() / 2],
                  rerr.empty() ? 0.0 : rerr[rerr.size() / 2] * 180 / M_PI);
     std::fflush(stdout);
-    std::printf("peer %s: %d scene points, %zu detections, recall_visible %.3f precision %.3f, ms cloud %.1f match %.1f icp %.1f total %.1f\n",
-                dir.string().c_str(), scene.rows, result.detected.size(), e.recall_visible, e.precision, cloud_ms, match_ms,
-                icp_ms, total_ms);
+    std::printf(
+        "peer %s: %d scene points, %zu detections, recall_visible %.3f precision %.3f, ms cloud %.1f match %.1f icp %.1f total "
+        "%.1f\n",
+        dir.string().c_str(), scene.rows, result.detected.size(), e.recall_visible, e.precision, cloud_ms, match_ms, icp_ms,
+        total_ms);
     std::fflush(stdout);
     out["scenes"].push_back(Json{{"dir", dir.string()},
                                  {"scene_points", scene.rows},

@@ -40,8 +40,7 @@ struct Placer {
       X.linear() = (Eigen::AngleAxisd(2 * M_PI * uniform01(rng), Eigen::Vector3d::UnitZ()) *
                     Eigen::AngleAxisd(0.3 * (uniform01(rng) - 0.5), Eigen::Vector3d::UnitX()))
                        .toRotationMatrix();
-      X.translation() = Eigen::Vector3d(-0.15 + 0.30 * uniform01(rng), -0.10 + 0.20 * uniform01(rng),
-                                        0.016 + 0.032 * layer);
+      X.translation() = Eigen::Vector3d(-0.15 + 0.30 * uniform01(rng), -0.10 + 0.20 * uniform01(rng), 0.016 + 0.032 * layer);
       bool free = true;
       for (const Pose& o : placed) {
         const Eigen::Vector3d d = o.translation() - X.translation();

@@ -40,7 +40,8 @@ struct ClosedLoopSetup {
 };
 ClosedLoopSetup closed_loop_setup() {
   const std::filesystem::path root = BINPICK_SOURCE_DIR;
-  return {{binpick::load_model(root / "models/casting/casting.yaml")}, binpick::load_scene(root / "scenes/default.yaml").recognition};
+  return {{binpick::load_model(root / "models/casting/casting.yaml")},
+          binpick::load_scene(root / "scenes/default.yaml").recognition};
 }
 
 // Per-frame medians: a frame's mean over the runs, then the median over frames.
@@ -136,7 +137,8 @@ void BM_RecognizeAfterFeaturesHeapFrames(benchmark::State& state) {
   for (auto _ : state) {
     detected = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto r = binpick::recognition::detail::recognize_without_features(models, scene[k], all[k].camera, params, &all[k].depth);
+      const auto r =
+          binpick::recognition::detail::recognize_without_features(models, scene[k], all[k].camera, params, &all[k].depth);
       benchmark::DoNotOptimize(r.detected.data());
       positions[k] += r.stats.positions_ms + r.stats.possible_ms;
       refine[k] += r.stats.refine_ms;

@@ -57,13 +57,14 @@ Synthetic make_scene(const ObjectModel& model, int count, std::uint64_t seed, do
 
 void report(const char* label, int objects, const RecognitionResult& r, const EvaluationResult& e) {
   const auto& st = r.stats;
-  std::printf("%-22s objects %2d planes %3d pairs %6lld far %6lld comparisons %8lld votes %6lld (%.1f%% of nC2, %.2f%% of comparisons) "
-              "peaks %4d high %3d low %4d | detected %2d correct %2d false %2d possible %3d covered %d/%d | "
-              "ms: voting %.2f peaks %.2f positions %.2f possible %.2f refine %.2f total %.2f | hough %zu B (dense %zu B)\n",
-              label, objects, st.planes, st.scene_pairs, st.far_pairs, st.comparisons, st.votes, st.votes_pct_of_pairs,
-              st.votes_pct_of_comparisons, st.peaks, st.high_peaks, st.low_peaks, st.detected, e.correct, e.false_detections,
-              st.possible, e.undetected_covered, e.undetected, st.voting_ms, st.peaks_ms, st.positions_ms, st.possible_ms,
-              st.refine_ms, st.total_ms, st.hough_bytes, st.hough_dense_bytes);
+  std::printf(
+      "%-22s objects %2d planes %3d pairs %6lld far %6lld comparisons %8lld votes %6lld (%.1f%% of nC2, %.2f%% of comparisons) "
+      "peaks %4d high %3d low %4d | detected %2d correct %2d false %2d possible %3d covered %d/%d | "
+      "ms: voting %.2f peaks %.2f positions %.2f possible %.2f refine %.2f total %.2f | hough %zu B (dense %zu B)\n",
+      label, objects, st.planes, st.scene_pairs, st.far_pairs, st.comparisons, st.votes, st.votes_pct_of_pairs,
+      st.votes_pct_of_comparisons, st.peaks, st.high_peaks, st.low_peaks, st.detected, e.correct, e.false_detections, st.possible,
+      e.undetected_covered, e.undetected, st.voting_ms, st.peaks_ms, st.positions_ms, st.possible_ms, st.refine_ms, st.total_ms,
+      st.hough_bytes, st.hough_dense_bytes);
 }
 
 void BM_RecognizeFeatures(benchmark::State& state) {
@@ -113,8 +114,8 @@ void BM_RefineEffect(benchmark::State& state) {
               ++mssd_n;
             }
         }
-        std::printf("noise 1.1deg/2mm threshold %d refine %d: correct %d/%d false %d mean MSSD of correct %.2f mm\n",
-                    threshold, refine, correct, total, false_det, mssd_n ? 1000.0 * mssd_sum / mssd_n : 0.0);
+        std::printf("noise 1.1deg/2mm threshold %d refine %d: correct %d/%d false %d mean MSSD of correct %.2f mm\n", threshold,
+                    refine, correct, total, false_det, mssd_n ? 1000.0 * mssd_sum / mssd_n : 0.0);
       }
   }
 }

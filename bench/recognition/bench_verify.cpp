@@ -65,7 +65,8 @@ void BM_DepthSupportHeapFrames(benchmark::State& state) {
   }
   const std::filesystem::path root = BINPICK_SOURCE_DIR;
   const binpick::ObjectModel model = binpick::load_model(root / "models/casting/casting.yaml");
-  const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, state.range(0) == 0 ? 0.004 : 0.008);
+  const binpick::recognition::SurfaceSamples samples =
+      binpick::recognition::sample_surface(model, state.range(0) == 0 ? 0.004 : 0.008);
   const bool keep_pixels = state.range(1) != 0;
   long long calls = 0, inliers = 0;
   for (auto _ : state)
@@ -90,7 +91,8 @@ void BM_SamplesForSearchHeapFrames(benchmark::State& state) {
     state.SkipWithError("set BINPICK_BENCH_FRAMES to a folder of rendered frames (heap_recall.py --cache <dir>/<preset>)");
     return;
   }
-  const binpick::ObjectModel model = binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
+  const binpick::ObjectModel model =
+      binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
   const binpick::recognition::SurfaceSamples samples = binpick::recognition::sample_surface(model, 0.008);
   long long calls = 0, kept = 0;
   for (auto _ : state)
@@ -107,7 +109,8 @@ void BM_SamplesForSearchHeapFrames(benchmark::State& state) {
 }
 
 void BM_SampleSurfaceReference(benchmark::State& state) {
-  const binpick::ObjectModel model = binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
+  const binpick::ObjectModel model =
+      binpick::load_model(std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml");
   std::size_t n = 0;
   for (auto _ : state) n = binpick::recognition::sample_surface(model, 0.0015).p_O.size();
   state.counters["samples"] = static_cast<double>(n);

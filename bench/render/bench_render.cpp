@@ -175,7 +175,8 @@ void BM_Visibility20AllMoved(benchmark::State& state) {
   static double shift = 0.0;  // kept across repetitions: a repeated pose would be remembered
   for (auto _ : state) {
     shift += 1e-9;  // a new pose, the same picture
-    for (std::size_t i = 0; i < moved.size(); ++i) moved[i].X_WO.translation().x() = s.instances[i].X_WO.translation().x() + shift;
+    for (std::size_t i = 0; i < moved.size(); ++i)
+      moved[i].X_WO.translation().x() = s.instances[i].X_WO.translation().x() + shift;
     auto v = s.rf.visibility(f, moved, s.X_WC);
     benchmark::DoNotOptimize(v.data());
   }

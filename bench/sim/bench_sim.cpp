@@ -208,7 +208,8 @@ void BM_TrialPhysics(benchmark::State& state) {
       const auto gt = world.ground_truth();
       int top = -1;
       for (const auto& o : gt) {
-        if (o.in_bin && (top < 0 || o.X_WO.translation().z() > gt[static_cast<std::size_t>(top)].X_WO.translation().z())) top = o.id;
+        if (o.in_bin && (top < 0 || o.X_WO.translation().z() > gt[static_cast<std::size_t>(top)].X_WO.translation().z()))
+          top = o.id;
       }
       t0 = now();
       world.remove(top);

@@ -130,7 +130,8 @@ void write_ply(const DepthImage& image, const Camera& camera, const std::filesys
   const auto& K = camera.intrinsics;
   write_atomically(path, [&](std::ostream& os) {
     os << "ply\nformat ascii 1.0\ncomment binpick depth image, metres, " << (to_world ? "world" : "camera")
-       << " frame\nelement vertex " << image.valid_count() << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
+       << " frame\nelement vertex " << image.valid_count()
+       << "\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
     os.precision(7);
     for (int v = 0; v < image.height; ++v)
       for (int u = 0; u < image.width; ++u) {
@@ -184,7 +185,8 @@ DepthImage read_ply_as_depth(const std::filesystem::path& path, const Camera& ca
   DepthImage image(K.width, K.height);
   std::vector<double> values(props.size());
   for (long long i = 0; i < count; ++i) {
-    for (auto& value : values) require_input(static_cast<bool>(is >> value), name + ": PLY ends before vertex " + std::to_string(i));
+    for (auto& value : values)
+      require_input(static_cast<bool>(is >> value), name + ": PLY ends before vertex " + std::to_string(i));
     const Eigen::Vector3d p(values[ix], values[iy], values[iz]);
     if (!p.allFinite() || p.z() <= 0) continue;
     const Eigen::Vector2d uv = K.project(p);

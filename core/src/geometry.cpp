@@ -14,8 +14,7 @@ bool OrientedBox::contains(const Eigen::Vector3d& p_A, double tolerance) const {
 
 Pose pose_from_xyz_rpy(const Eigen::Vector3d& xyz, const Eigen::Vector3d& rpy) {
   Pose X = Pose::Identity();
-  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
                 Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
   X.translation() = xyz;
@@ -37,8 +36,8 @@ std::string to_string(const Pose& X) {
   const Eigen::Vector3d rv = aa.angle() * aa.axis();
   std::ostringstream os;
   os.precision(5);
-  os << "[" << X.translation().x() << " " << X.translation().y() << " " << X.translation().z() << " | "
-     << rv.x() << " " << rv.y() << " " << rv.z() << "]";
+  os << "[" << X.translation().x() << " " << X.translation().y() << " " << X.translation().z() << " | " << rv.x() << " " << rv.y()
+     << " " << rv.z() << "]";
   return os.str();
 }
 

@@ -88,7 +88,10 @@ double TriangleMesh::diameter() const {
     double best_v = -1e300;
     for (std::size_t i = 0; i < vertices.size(); ++i) {
       const double v = vertices[i].dot(dir);
-      if (v > best_v) { best_v = v; best = i; }
+      if (v > best_v) {
+        best_v = v;
+        best = i;
+      }
     }
     extremes.push_back(best);
   }
@@ -115,8 +118,8 @@ void TriangleMesh::weld(double tolerance) {
   const double cell = std::max(tolerance, 1e-12);
   auto key = [cell](const Eigen::Vector3d& p) {
     return std::array<long long, 3>{static_cast<long long>(std::floor(p.x() / cell)),
-                                     static_cast<long long>(std::floor(p.y() / cell)),
-                                     static_cast<long long>(std::floor(p.z() / cell))};
+                                    static_cast<long long>(std::floor(p.y() / cell)),
+                                    static_cast<long long>(std::floor(p.z() / cell))};
   };
   std::map<std::array<long long, 3>, std::vector<int>> grid;
   std::vector<int> remap(vertices.size());
@@ -130,7 +133,10 @@ void TriangleMesh::weld(double tolerance) {
           const auto it = grid.find({k[0] + dx, k[1] + dy, k[2] + dz});
           if (it == grid.end()) continue;
           for (int j : it->second)
-            if ((kept[j] - vertices[i]).norm() <= tolerance) { found = j; break; }
+            if ((kept[j] - vertices[i]).norm() <= tolerance) {
+              found = j;
+              break;
+            }
         }
     if (found < 0) {
       found = static_cast<int>(kept.size());

@@ -51,8 +51,7 @@ TriangleMesh load_mesh(const std::filesystem::path& path, double scale) {
   // COLLADA declares its own unit (<unit meter="0.001">), which assimp applies; keep the file's
   // axes as they are (z up, like ours) instead of assimp's conversion to y up.
   importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);
-  const aiScene* scene = importer.ReadFile(name, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices |
-                                                     aiProcess_SortByPType);
+  const aiScene* scene = importer.ReadFile(name, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
   if (scene == nullptr || scene->mRootNode == nullptr) {
     std::string why = importer.GetErrorString();
     for (auto& c : why)

@@ -39,8 +39,7 @@ TriangleMesh validate(TriangleMesh mesh, const std::string& name, const ModelExt
     const auto& f = mesh.triangles[t];
     for (int k = 0; k < 3; ++k)
       require_input(f[k] >= 0 && f[k] < nv, name + ": triangle " + std::to_string(t) + " refers to vertex " +
-                                                std::to_string(f[k]) + " but the mesh has " + std::to_string(nv) +
-                                                " vertices");
+                                                std::to_string(f[k]) + " but the mesh has " + std::to_string(nv) + " vertices");
   }
   // Degenerate triangles carry no surface (STL exporters emit slivers); dropping them keeps
   // every normal defined. An all-degenerate mesh is an error.
@@ -50,28 +49,28 @@ TriangleMesh validate(TriangleMesh mesh, const std::string& name, const ModelExt
     const auto& f = mesh.triangles[t];
     const Eigen::Vector3d a = mesh.vertices[f[0]], b = mesh.vertices[f[1]], c = mesh.vertices[f[2]];
     const double longest2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-    const bool degenerate = f[0] == f[1] || f[1] == f[2] || f[0] == f[2] || longest2 <= 0.0 ||
-                            (b - a).cross(c - a).norm() <= 1e-9 * longest2;
+    const bool degenerate =
+        f[0] == f[1] || f[1] == f[2] || f[0] == f[2] || longest2 <= 0.0 || (b - a).cross(c - a).norm() <= 1e-9 * longest2;
     if (!degenerate) kept.push_back(f);
   }
   const std::size_t dropped = mesh.triangles.size() - kept.size();
   require_input(!kept.empty(), name + ": every triangle of the mesh is degenerate (zero area)");
   if (dropped > 0) {
-    warn(name + ": dropped " + std::to_string(dropped) + " degenerate triangle" + (dropped == 1 ? "" : "s") +
-         " of " + std::to_string(mesh.triangles.size()));
+    warn(name + ": dropped " + std::to_string(dropped) + " degenerate triangle" + (dropped == 1 ? "" : "s") + " of " +
+         std::to_string(mesh.triangles.size()));
     mesh.triangles = std::move(kept);
   }
   const double d = mesh.diameter();
   if (diameter) *diameter = d;
-  require_input(d <= params.max_diameter,
-                name + ": the part is " + fmt_num(d) + " m across, more than " + fmt_num(params.max_diameter) +
-                    " m: wrong units? A mesh in millimetres needs scale: 0.001");
-  require_input(d >= params.min_diameter,
-                name + ": the part is " + fmt_num(d) + " m across, less than " + fmt_num(params.min_diameter) +
-                    " m: wrong units? A mesh in metres needs scale: 1");
+  require_input(d <= params.max_diameter, name + ": the part is " + fmt_num(d) + " m across, more than " +
+                                              fmt_num(params.max_diameter) +
+                                              " m: wrong units? A mesh in millimetres needs scale: 0.001");
+  require_input(d >= params.min_diameter, name + ": the part is " + fmt_num(d) + " m across, less than " +
+                                              fmt_num(params.min_diameter) + " m: wrong units? A mesh in metres needs scale: 1");
   if (!mesh.is_watertight())
-    warn(name + ": mesh is not watertight (open or non-manifold edges): usable for recognition, but a dynamic "
-                "body needs convex parts");
+    warn(name +
+         ": mesh is not watertight (open or non-manifold edges): usable for recognition, but a dynamic "
+         "body needs convex parts");
   else if (mesh.volume() < 0)
     warn(name + ": mesh is inside out (negative volume): normals point inwards");
   return mesh;
@@ -119,15 +118,15 @@ bool usable_as_dynamic_body(const ObjectModel& model, std::string* why) {
   };
   if (!model.convex_parts.empty()) {
     for (std::size_t i = 0; i < model.convex_parts.size(); ++i)
-      if (model.convex_parts[i].triangles.empty())
-        return fail("convex part " + std::to_string(i) + " has no triangles");
+      if (model.convex_parts[i].triangles.empty()) return fail("convex part " + std::to_string(i) + " has no triangles");
     if (why) why->clear();
     return true;
   }
   if (model.mesh.empty()) return fail("model has no mesh");
   if (!model.mesh.is_watertight())
-    return fail("mesh is not watertight and the model has no convex parts: it cannot be a dynamic body "
-                "(add convex_parts to the model file)");
+    return fail(
+        "mesh is not watertight and the model has no convex parts: it cannot be a dynamic body "
+        "(add convex_parts to the model file)");
   if (model.mesh.volume() <= 0) return fail("mesh encloses no positive volume (inside out?)");
   if (why) why->clear();
   return true;

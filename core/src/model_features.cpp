@@ -32,7 +32,6 @@ struct Region {
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
 };
 
-
 // Circle through projected points by the algebraic (Kåsa) least-squares fit.
 bool fit_circle(const std::vector<Eigen::Vector2d>& q, Eigen::Vector2d& center, double& radius) {
   if (q.size() < 3) return false;
@@ -87,8 +86,10 @@ void fit_covering_rectangle(PlanarFeature& plane, const std::vector<Eigen::Vecto
     const Eigen::Vector2d v(-u.y(), u.x());
     double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
     for (const auto& p : hull) {
-      umin = std::min(umin, p.dot(u)); umax = std::max(umax, p.dot(u));
-      vmin = std::min(vmin, p.dot(v)); vmax = std::max(vmax, p.dot(v));
+      umin = std::min(umin, p.dot(u));
+      umax = std::max(umax, p.dot(u));
+      vmin = std::min(vmin, p.dot(v));
+      vmax = std::max(vmax, p.dot(v));
     }
     const double area = (umax - umin) * (vmax - vmin);
     if (area < best_area * (1.0 - 1e-12)) {
@@ -376,8 +377,7 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
     }
     plane_regions.push_back(r);
   }
-  std::stable_sort(plane_regions.begin(), plane_regions.end(),
-                   [&](int a, int b) { return regions[a].area > regions[b].area; });
+  std::stable_sort(plane_regions.begin(), plane_regions.end(), [&](int a, int b) { return regions[a].area > regions[b].area; });
   for (int r : plane_regions) {
     const Region& R = regions[r];
     PlanarFeature p;

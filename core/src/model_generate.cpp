@@ -122,7 +122,12 @@ std::vector<HalfSpace> block_halfspaces() {
   const double hx = 0.030, hy = 0.0225, hz = 0.0175;
   using V = Eigen::Vector3d;
   return {
-      {V::UnitX(), hx}, {-V::UnitX(), hx}, {V::UnitY(), hy}, {-V::UnitY(), hy}, {V::UnitZ(), hz}, {-V::UnitZ(), hz},
+      {V::UnitX(), hx},
+      {-V::UnitX(), hx},
+      {V::UnitY(), hy},
+      {-V::UnitY(), hy},
+      {V::UnitZ(), hz},
+      {-V::UnitZ(), hz},
       // Chamfer along the top +x edge, 12 mm × 10 mm.
       through(V(0.010, 0, 0.012), V(hx - 0.012, 0, hz)),
       // Slope on the top −x edge, 8 mm × 15 mm.
@@ -190,10 +195,10 @@ std::vector<HalfSpace> boss_halfspaces() {
   return {
       {V::UnitZ(), kBossTop},
       {-V::UnitZ(), -kBossBottom},
-      through(V(0.032, 0, -0.008), V(x1, 0, kBossTop)),   // +x: tapers 8 mm inwards
-      {-V::UnitX(), -x0},                                  // −x: vertical
-      {V::UnitY(), y1},                                    // +y: vertical
-      through(V(0, -0.032, -0.004), V(0, y0, kBossTop)),  // −y: tapers 4 mm inwards
+      through(V(0.032, 0, -0.008), V(x1, 0, kBossTop)),      // +x: tapers 8 mm inwards
+      {-V::UnitX(), -x0},                                    // −x: vertical
+      {V::UnitY(), y1},                                      // +y: vertical
+      through(V(0, -0.032, -0.004), V(0, y0, kBossTop)),     // −y: tapers 4 mm inwards
       through(V(-1, 0, -1), V(x0 + 0.009, 0, kBossBottom)),  // chamfer on the bottom −x edge
   };
 }
@@ -236,7 +241,10 @@ TriangleMesh casting_mesh(const Polygon& boss_top) {
     double best = -1e300;
     for (int s = 0; s < 4; ++s) {
       const double score = (outer[0] - oc).normalized().dot((inner[s] - ic).normalized());
-      if (score > best) { best = score; shift = s; }
+      if (score > best) {
+        best = score;
+        shift = s;
+      }
     }
     for (int k = 0; k < 4; ++k)
       add_polygon_fan(m, {outer[k], outer[(k + 1) % 4], inner[(k + 1 + shift) % 4], inner[(k + shift) % 4]});

@@ -31,8 +31,8 @@ void check_keys(const Ctx& ctx, const YAML::Node& map, const std::string& path, 
     if (allowed.count(k) == 0) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      throw InputError(ctx.where(kv.first, (path.empty() ? "" : path + ".") + k) + ": unknown key (expected one of: " +
-                       list + ")");
+      throw InputError(ctx.where(kv.first, (path.empty() ? "" : path + ".") + k) + ": unknown key (expected one of: " + list +
+                       ")");
     }
   }
 }
@@ -153,22 +153,30 @@ std::string feature_name(const FeatureRef& f) {
 
 void emit_plane(YAML::Emitter& e, const PlanarFeature& p) {
   e << YAML::BeginMap;
-  e << YAML::Key << "normal" << YAML::Value; emit_vec(e, p.normal_O);
+  e << YAML::Key << "normal" << YAML::Value;
+  emit_vec(e, p.normal_O);
   e << YAML::Key << "offset" << YAML::Value << num(p.offset);
   e << YAML::Key << "area" << YAML::Value << num(p.area);
-  e << YAML::Key << "centroid" << YAML::Value; emit_vec(e, p.centroid_O);
-  e << YAML::Key << "rect_center" << YAML::Value; emit_vec(e, p.rect_center_O);
-  e << YAML::Key << "rect_u" << YAML::Value; emit_vec(e, p.rect_axis_u_O);
-  e << YAML::Key << "rect_v" << YAML::Value; emit_vec(e, p.rect_axis_v_O);
-  e << YAML::Key << "rect_half" << YAML::Value << YAML::Flow << YAML::BeginSeq << num(p.rect_half_u) << num(p.rect_half_v) << YAML::EndSeq;
+  e << YAML::Key << "centroid" << YAML::Value;
+  emit_vec(e, p.centroid_O);
+  e << YAML::Key << "rect_center" << YAML::Value;
+  emit_vec(e, p.rect_center_O);
+  e << YAML::Key << "rect_u" << YAML::Value;
+  emit_vec(e, p.rect_axis_u_O);
+  e << YAML::Key << "rect_v" << YAML::Value;
+  emit_vec(e, p.rect_axis_v_O);
+  e << YAML::Key << "rect_half" << YAML::Value << YAML::Flow << YAML::BeginSeq << num(p.rect_half_u) << num(p.rect_half_v)
+    << YAML::EndSeq;
   e << YAML::Key << "ignore" << YAML::Value << p.ignore;
   e << YAML::EndMap;
 }
 
 void emit_cylinder(YAML::Emitter& e, const CylindricalFeature& c) {
   e << YAML::BeginMap;
-  e << YAML::Key << "axis" << YAML::Value; emit_vec(e, c.axis_O);
-  e << YAML::Key << "center" << YAML::Value; emit_vec(e, c.center_O);
+  e << YAML::Key << "axis" << YAML::Value;
+  emit_vec(e, c.axis_O);
+  e << YAML::Key << "center" << YAML::Value;
+  emit_vec(e, c.center_O);
   e << YAML::Key << "radius" << YAML::Value << num(c.radius);
   e << YAML::Key << "half_length" << YAML::Value << num(c.half_length);
   e << YAML::Key << "area" << YAML::Value << num(c.area);
@@ -194,8 +202,8 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
   }
   require_input(root.IsMap(), ctx.file + ":1: expected a mapping with keys name, mesh, scale, density or mass, ...");
   check_keys(ctx, root, "",
-             {"name", "mesh", "scale", "density", "mass", "convex_parts", "plane_overrides", "cylinder_overrides",
-              "extra_planes", "extra_cylinders", "grasps", "extracted"});
+             {"name", "mesh", "scale", "density", "mass", "convex_parts", "plane_overrides", "cylinder_overrides", "extra_planes",
+              "extra_cylinders", "grasps", "extracted"});
   ModelFileSpec spec;
   spec.name = root["name"] ? as_string(ctx, root["name"], "name") : model_yaml.stem().string();
   spec.mesh = as_string(ctx, required(ctx, root, "", "mesh"), "mesh");
@@ -338,10 +346,11 @@ ObjectModel load_model(const std::filesystem::path& model_yaml, const ModelExtra
       for (std::size_t i = 0; i < x["planes"].size(); ++i) {
         const std::string k = "extracted.planes[" + std::to_string(i) + "]";
         const PlanarFeature p = parse_plane(ctx, x["planes"][i], k);
-        require_input(p.normal_O.dot(model.planes[i].normal_O) > std::cos(0.01) &&
-                          std::abs(p.offset - model.planes[i].offset) < 1e-3,
-                      ctx.where(x["planes"][i], k) + ": differs from the plane extracted from the mesh: regenerate "
-                                                     "the model file (binpick model)");
+        require_input(
+            p.normal_O.dot(model.planes[i].normal_O) > std::cos(0.01) && std::abs(p.offset - model.planes[i].offset) < 1e-3,
+            ctx.where(x["planes"][i], k) +
+                ": differs from the plane extracted from the mesh: regenerate "
+                "the model file (binpick model)");
       }
   }
   return model;
@@ -349,8 +358,9 @@ ObjectModel load_model(const std::filesystem::path& model_yaml, const ModelExtra
 
 void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const std::filesystem::path& model_yaml) {
   YAML::Emitter e;
-  e << YAML::Comment("binpick object model (paper §2). The keys above `extracted` are declared; `extracted` is "
-                     "written by the extraction and checked when the file is loaded. SI units, object frame.");
+  e << YAML::Comment(
+      "binpick object model (paper §2). The keys above `extracted` are declared; `extracted` is "
+      "written by the extraction and checked when the file is loaded. SI units, object frame.");
   e << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << (spec.name.empty() ? model.name : spec.name);
   e << YAML::Key << "mesh" << YAML::Value << generic(spec.mesh);
@@ -398,9 +408,12 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
     e << YAML::Key << "grasps" << YAML::Value << YAML::BeginSeq;
     for (const auto& g : spec.grasps) {
       e << YAML::BeginMap;
-      e << YAML::Key << "contact_a" << YAML::Value; emit_vec(e, g.contact_a_O);
-      e << YAML::Key << "contact_b" << YAML::Value; emit_vec(e, g.contact_b_O);
-      e << YAML::Key << "approach" << YAML::Value; emit_vec(e, g.approach_O);
+      e << YAML::Key << "contact_a" << YAML::Value;
+      emit_vec(e, g.contact_a_O);
+      e << YAML::Key << "contact_b" << YAML::Value;
+      emit_vec(e, g.contact_b_O);
+      e << YAML::Key << "approach" << YAML::Value;
+      emit_vec(e, g.approach_O);
       e << YAML::Key << "jaw_opening" << YAML::Value << num(g.jaw_opening);
       e << YAML::EndMap;
     }
@@ -430,12 +443,17 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
     e << YAML::EndSeq;
   }
   e << YAML::Key << "boundary_box" << YAML::Value << YAML::BeginMap;
-  e << YAML::Key << "center" << YAML::Value; emit_vec(e, model.boundary_box.X_AB.translation());
-  e << YAML::Key << "rotation" << YAML::Value; emit_matrix(e, model.boundary_box.X_AB.linear());
-  e << YAML::Key << "half_extents" << YAML::Value; emit_vec(e, model.boundary_box.half_extents);
+  e << YAML::Key << "center" << YAML::Value;
+  emit_vec(e, model.boundary_box.X_AB.translation());
+  e << YAML::Key << "rotation" << YAML::Value;
+  emit_matrix(e, model.boundary_box.X_AB.linear());
+  e << YAML::Key << "half_extents" << YAML::Value;
+  emit_vec(e, model.boundary_box.half_extents);
   e << YAML::EndMap;
-  e << YAML::Key << "symmetry_center" << YAML::Value; emit_vec(e, model.symmetry_center_O);
-  e << YAML::Key << "continuous_symmetry_axis" << YAML::Value; emit_vec(e, model.continuous_symmetry_axis_O);
+  e << YAML::Key << "symmetry_center" << YAML::Value;
+  emit_vec(e, model.symmetry_center_O);
+  e << YAML::Key << "continuous_symmetry_axis" << YAML::Value;
+  emit_vec(e, model.continuous_symmetry_axis_O);
   e << YAML::Key << "symmetries" << YAML::Value << YAML::BeginSeq;
   for (const auto& R : model.symmetries) emit_matrix(e, R);
   e << YAML::EndSeq;
@@ -490,7 +508,8 @@ std::string describe_model(const ObjectModel& model) {
   std::snprintf(line, sizeof line, "  covered          %.1f %% of the mesh area by features\n",
                 mesh_area > 0 ? 100 * (plane_area + cyl_area) / mesh_area : 0.0);
   os << line;
-  std::snprintf(line, sizeof line, "  features used    %d (%d ignored), pair table %zu = k(k-1)\n", k, ignored, model.pairs.size());
+  std::snprintf(line, sizeof line, "  features used    %d (%d ignored), pair table %zu = k(k-1)\n", k, ignored,
+                model.pairs.size());
   os << line;
   const auto& b = model.boundary_box;
   std::snprintf(line, sizeof line, "  boundary box     %.1f x %.1f x %.1f mm at %s\n", 2e3 * b.half_extents.x(),

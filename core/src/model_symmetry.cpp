@@ -30,8 +30,7 @@ double point_triangle_distance2(const Eigen::Vector3d& p, const Eigen::Vector3d&
   const double vb = d5 * d2 - d1 * d6;
   if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - ac * (d2 / (d2 - d6))).squaredNorm();
   const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (bp - (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))).squaredNorm();
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return (bp - (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)))).squaredNorm();
   const double denom = 1.0 / (va + vb + vc);
   return (ap - ab * (vb * denom) - ac * (vc * denom)).squaredNorm();
 }
@@ -65,8 +64,7 @@ class SurfaceGrid {
     const double tol2 = tol_ * tol_;
     for (int t : cells_[flat(i[0], i[1], i[2])]) {
       const auto& f = mesh_.triangles[t];
-      if (point_triangle_distance2(p, mesh_.vertices[f[0]], mesh_.vertices[f[1]], mesh_.vertices[f[2]]) <= tol2)
-        return true;
+      if (point_triangle_distance2(p, mesh_.vertices[f[0]], mesh_.vertices[f[1]], mesh_.vertices[f[2]]) <= tol2) return true;
     }
     return false;
   }
@@ -74,13 +72,10 @@ class SurfaceGrid {
  private:
   std::array<int, 3> index3(const Eigen::Vector3d& p) const {
     std::array<int, 3> i{};
-    for (int k = 0; k < 3; ++k)
-      i[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_)), 0, dims_[k] - 1);
+    for (int k = 0; k < 3; ++k) i[k] = std::clamp(static_cast<int>(std::floor((p[k] - lo_[k]) / cell_)), 0, dims_[k] - 1);
     return i;
   }
-  std::size_t flat(int x, int y, int z) const {
-    return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x;
-  }
+  std::size_t flat(int x, int y, int z) const { return (static_cast<std::size_t>(z) * dims_[1] + y) * dims_[0] + x; }
   const TriangleMesh& mesh_;
   double tol_;
   Eigen::Vector3d lo_;
@@ -172,7 +167,10 @@ SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<Plan
     const int p = 0;
     int q = -1;
     for (std::size_t i = 1; i < planes.size(); ++i)
-      if (std::abs(planes[i].normal_O.dot(planes[p].normal_O)) < 0.95) { q = static_cast<int>(i); break; }
+      if (std::abs(planes[i].normal_O.dot(planes[p].normal_O)) < 0.95) {
+        q = static_cast<int>(i);
+        break;
+      }
     if (q >= 0) {
       auto same = [&](const PlanarFeature& x, const PlanarFeature& y) {
         return std::abs(x.area - y.area) <= 0.05 * std::max(x.area, y.area) &&
@@ -243,7 +241,8 @@ SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<Plan
       bool all = true;
       for (int k = 1; k < n && all; ++k) all = verify(Eigen::AngleAxisd(2 * kPi * k / n, axis).toRotationMatrix());
       if (!all) continue;
-      for (int k = 1; k < n; ++k) group.rotations.push_back(orthonormalize(Eigen::AngleAxisd(2 * kPi * k / n, axis).toRotationMatrix()));
+      for (int k = 1; k < n; ++k)
+        group.rotations.push_back(orthonormalize(Eigen::AngleAxisd(2 * kPi * k / n, axis).toRotationMatrix()));
       break;
     }
     for (const auto& d : perpendicular) add_candidate(Eigen::AngleAxisd(kPi, d).toRotationMatrix());

@@ -15,7 +15,9 @@ namespace binpick {
 namespace {
 
 struct FileCloser {
-  void operator()(std::FILE* f) const { if (f) std::fclose(f); }
+  void operator()(std::FILE* f) const {
+    if (f) std::fclose(f);
+  }
 };
 
 void write_png(const std::filesystem::path& path, int width, int height, int bit_depth, int color_type,

@@ -6,19 +6,26 @@ namespace binpick {
 
 const char* to_string(Condition condition) {
   switch (condition) {
-    case Condition::kKnown: return "known";
-    case Condition::kDetected: return "detected";
-    case Condition::kDetectedPossible: return "detected+possible";
+    case Condition::kKnown:
+      return "known";
+    case Condition::kDetected:
+      return "detected";
+    case Condition::kDetectedPossible:
+      return "detected+possible";
   }
   return "?";
 }
 
 const char* to_string(BoxKind kind) {
   switch (kind) {
-    case BoxKind::kReliable: return "detected";
-    case BoxKind::kUncertain: return "possible";
-    case BoxKind::kKnown: return "known";
-    case BoxKind::kBin: return "bin";
+    case BoxKind::kReliable:
+      return "detected";
+    case BoxKind::kUncertain:
+      return "possible";
+    case BoxKind::kKnown:
+      return "known";
+    case BoxKind::kBin:
+      return "bin";
   }
   return "?";
 }

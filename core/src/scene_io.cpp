@@ -47,7 +47,8 @@ class Parser {
     if (!n.IsDefined()) return value;
     const std::string k = join(path, key);
     double v = 0;
-    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) fail(n, k, "expected a finite number, got '" + scalar_text(n) + "'");
+    if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v))
+      fail(n, k, "expected a finite number, got '" + scalar_text(n) + "'");
     if (v < lo || v > hi) fail(n, k, "value " + scalar_text(n) + " out of range [" + fmt(lo) + ", " + fmt(hi) + "]");
     return v;
   }
@@ -58,7 +59,8 @@ class Parser {
     const std::string k = join(path, key);
     long long v = 0;
     if (!n.IsScalar() || !YAML::convert<long long>::decode(n, v)) fail(n, k, "expected an integer, got '" + scalar_text(n) + "'");
-    if (v < lo || v > hi) fail(n, k, "value " + scalar_text(n) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (v < lo || v > hi)
+      fail(n, k, "value " + scalar_text(n) + " out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return static_cast<int>(v);
   }
 
@@ -66,7 +68,8 @@ class Parser {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return value;
     bool v = false;
-    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v)) fail(n, join(path, key), "expected true or false, got '" + scalar_text(n) + "'");
+    if (!n.IsScalar() || !YAML::convert<bool>::decode(n, v))
+      fail(n, join(path, key), "expected true or false, got '" + scalar_text(n) + "'");
     return v;
   }
 
@@ -77,8 +80,8 @@ class Parser {
     return n.as<std::string>();
   }
 
-  Eigen::Vector3d vec3(const YAML::Node& map, const std::string& path, const char* key, Eigen::Vector3d value,
-                       double lo = -1e9, double hi = 1e9) const {
+  Eigen::Vector3d vec3(const YAML::Node& map, const std::string& path, const char* key, Eigen::Vector3d value, double lo = -1e9,
+                       double hi = 1e9) const {
     const YAML::Node n = map[key];
     if (!n.IsDefined()) return value;
     const std::string k = join(path, key);
@@ -143,12 +146,13 @@ Pose parse_pose(const Parser& p, const YAML::Node& n, const std::string& path) {
 
 void parse_sensor(const Parser& p, const YAML::Node& n, SensorParams& s) {
   const std::string path = "sensor";
-  p.check_keys(n, path, {"preset", "emitter_offset", "shadow", "shadow_tolerance", "grazing_dropout", "grazing_start",
-                         "grazing_end", "axial_noise", "sigma_disparity", "nguyen_model", "lateral_noise", "sigma_lateral_px",
-                         "quantization", "quantization_step", "edge_holes", "edge_jump", "specular", "specular_cone",
-                         "outlier_rate", "outlier_bias"});
+  p.check_keys(n, path, {"preset",        "emitter_offset",   "shadow",        "shadow_tolerance",  "grazing_dropout",
+                         "grazing_start", "grazing_end",      "axial_noise",   "sigma_disparity",   "nguyen_model",
+                         "lateral_noise", "sigma_lateral_px", "quantization",  "quantization_step", "edge_holes",
+                         "edge_jump",     "specular",         "specular_cone", "outlier_rate",      "outlier_bias"});
   const SensorPreset preset = p.choice(n, path, "preset", SensorPreset::kLightSection,
-                                       {{"ideal", SensorPreset::kIdeal}, {"light-section", SensorPreset::kLightSection},
+                                       {{"ideal", SensorPreset::kIdeal},
+                                        {"light-section", SensorPreset::kLightSection},
                                         {"kinect-like", SensorPreset::kKinectLike}});
   s = sensor_preset(preset);
   s.emitter_offset_C = p.vec3(n, path, "emitter_offset", s.emitter_offset_C, -2.0, 2.0);
@@ -175,10 +179,10 @@ void parse_sensor(const Parser& p, const YAML::Node& n, SensorParams& s) {
 
 void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& r) {
   const std::string path = "recognition";
-  p.check_keys(n, path, {"normal_radius_px", "plane_angle_tol", "plane_distance_tol", "min_region_pixels", "min_plane_area",
-                         "cylinders", "pair_angle_tol", "size_tolerance", "max_pair_distance", "hough_bin",
-                         "high_threshold", "low_threshold", "cluster_radius", "possible_interval", "conflict_tolerance",
-                         "refine", "verify"});
+  p.check_keys(n, path,
+               {"normal_radius_px", "plane_angle_tol", "plane_distance_tol", "min_region_pixels", "min_plane_area", "cylinders",
+                "pair_angle_tol", "size_tolerance", "max_pair_distance", "hough_bin", "high_threshold", "low_threshold",
+                "cluster_radius", "possible_interval", "conflict_tolerance", "refine", "verify"});
   r.normal_radius_px = p.number(n, path, "normal_radius_px", r.normal_radius_px, 1, 20);
   r.plane_angle_tol = p.number(n, path, "plane_angle_tol", r.plane_angle_tol, 1e-3, 1.0);
   r.plane_distance_tol = p.number(n, path, "plane_distance_tol", r.plane_distance_tol, 1e-5, 0.1);
@@ -192,7 +196,8 @@ void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& 
   r.high_threshold = p.integer(n, path, "high_threshold", r.high_threshold, 1, 100000);
   r.low_threshold = p.integer(n, path, "low_threshold", r.low_threshold, 1, 100000);
   if (r.low_threshold > r.high_threshold)
-    p.fail(n["low_threshold"], path + ".low_threshold", "must not exceed high_threshold (" + std::to_string(r.high_threshold) + ")");
+    p.fail(n["low_threshold"], path + ".low_threshold",
+           "must not exceed high_threshold (" + std::to_string(r.high_threshold) + ")");
   r.cluster_radius = p.number(n, path, "cluster_radius", r.cluster_radius, 1e-4, 1.0);
   r.possible_interval = p.number(n, path, "possible_interval", r.possible_interval, 1e-3, 1.0);
   r.conflict_tolerance = p.number(n, path, "conflict_tolerance", r.conflict_tolerance, 1e-4, 1.0);
@@ -202,19 +207,21 @@ void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& 
 
 void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   const std::string path = "planning";
-  p.check_keys(n, path, {"condition", "arm", "robot", "robot_base", "gripper", "approach_height", "lift_height", "sample_step",
-                         "box_inflation", "approach_rotations", "approach_rotation_step"});
-  pl.condition = p.choice(n, path, "condition", pl.condition,
-                          {{"known", Condition::kKnown}, {"detected", Condition::kDetected},
-                           {"detected+possible", Condition::kDetectedPossible}});
+  p.check_keys(n, path,
+               {"condition", "arm", "robot", "robot_base", "gripper", "approach_height", "lift_height", "sample_step",
+                "box_inflation", "approach_rotations", "approach_rotation_step"});
+  pl.condition = p.choice(
+      n, path, "condition", pl.condition,
+      {{"known", Condition::kKnown}, {"detected", Condition::kDetected}, {"detected+possible", Condition::kDetectedPossible}});
   pl.arm = p.boolean(n, path, "arm", pl.arm);
   if (n["robot"].IsDefined()) pl.robot_urdf = p.file(n, path, "robot");
   if (n["robot_base"].IsDefined()) pl.X_WRobotBase = parse_pose(p, n["robot_base"], path + ".robot_base");
   if (n["gripper"].IsDefined()) {
     const YAML::Node g = n["gripper"];
     const std::string gp = path + ".gripper";
-    p.check_keys(g, gp, {"palm_half_extents", "finger_half_extents", "max_opening", "finger_reach", "capture_along_jaw", "capture_across_jaw",
-                         "capture_angle"});
+    p.check_keys(g, gp,
+                 {"palm_half_extents", "finger_half_extents", "max_opening", "finger_reach", "capture_along_jaw",
+                  "capture_across_jaw", "capture_angle"});
     auto& gr = pl.gripper;
     gr.palm_half_extents = p.vec3(g, gp, "palm_half_extents", gr.palm_half_extents, 1e-4, 1.0);
     gr.finger_half_extents = p.vec3(g, gp, "finger_half_extents", gr.finger_half_extents, 1e-4, 1.0);
@@ -234,8 +241,9 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
 
 void parse_drop(const Parser& p, const YAML::Node& n, const Scene& scene, DropParams& d) {
   const std::string path = "drop";
-  p.check_keys(n, path, {"layout", "placed", "drop_height", "wave_size", "time_step", "settle_linear", "settle_angular",
-                         "settle_window", "max_time", "friction", "restitution", "margin", "decompose"});
+  p.check_keys(n, path,
+               {"layout", "placed", "drop_height", "wave_size", "time_step", "settle_linear", "settle_angular", "settle_window",
+                "max_time", "friction", "restitution", "margin", "decompose"});
   d.layout = p.choice(n, path, "layout", d.layout,
                       {{"heap", LayoutKind::kHeap}, {"paper-sim", LayoutKind::kPaperSim}, {"explicit", LayoutKind::kExplicit}});
   if (n["placed"].IsDefined()) {
@@ -280,14 +288,16 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
   } catch (const YAML::Exception& e) {
     throw InputError(source.string() + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
   }
-  if (!root.IsMap()) throw InputError(source.string() + ": expected a YAML mapping at the top level (name, seed, bin, objects, ...)");
+  if (!root.IsMap())
+    throw InputError(source.string() + ": expected a YAML mapping at the top level (name, seed, bin, objects, ...)");
   p.check_keys(root, "", {"name", "seed", "bin", "objects", "camera", "sensor", "drop", "recognition", "planning", "loop"});
   Scene scene;
   scene.source = source;
   scene.name = p.text(root, "", "name", source.stem().string());
   if (root["seed"].IsDefined()) {
     unsigned long long seed = 0;
-    if (!root["seed"].IsScalar() || !YAML::convert<unsigned long long>::decode(root["seed"], seed) || root["seed"].Scalar()[0] == '-')
+    if (!root["seed"].IsScalar() || !YAML::convert<unsigned long long>::decode(root["seed"], seed) ||
+        root["seed"].Scalar()[0] == '-')
       p.fail(root["seed"], "seed", "expected a non-negative integer, got '" + Parser::scalar_text(root["seed"]) + "'");
     scene.seed = seed;
   }
@@ -332,7 +342,8 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
     K.cy = p.number(c, "camera", "cy", K.cy, -0.5, K.height - 0.5);
     scene.camera.position_W = p.vec3(c, "camera", "position", scene.camera.position_W, -100, 100);
     if (scene.camera.position_W.z() <= scene.bin.inner_size.z())
-      p.fail(c["position"], "camera.position", "the camera must be above the bin rim (z > " + Parser::fmt(scene.bin.inner_size.z()) + " m)");
+      p.fail(c["position"], "camera.position",
+             "the camera must be above the bin rim (z > " + Parser::fmt(scene.bin.inner_size.z()) + " m)");
   }
   if (root["sensor"].IsDefined()) parse_sensor(p, root["sensor"], scene.sensor);
   if (root["drop"].IsDefined()) parse_drop(p, root["drop"], scene, scene.drop);
@@ -342,7 +353,8 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
     const YAML::Node l = root["loop"];
     p.check_keys(l, "loop", {"max_attempts", "max_consecutive_failures", "max_shakes", "shake_speed"});
     scene.loop.max_attempts = p.integer(l, "loop", "max_attempts", scene.loop.max_attempts, 1, 100000);
-    scene.loop.max_consecutive_failures = p.integer(l, "loop", "max_consecutive_failures", scene.loop.max_consecutive_failures, 1, 100000);
+    scene.loop.max_consecutive_failures =
+        p.integer(l, "loop", "max_consecutive_failures", scene.loop.max_consecutive_failures, 1, 100000);
     scene.loop.max_shakes = p.integer(l, "loop", "max_shakes", scene.loop.max_shakes, 0, 100000);
     scene.loop.shake_speed = p.number(l, "loop", "shake_speed", scene.loop.shake_speed, 0.0, 5.0);
   }

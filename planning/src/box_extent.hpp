@@ -11,8 +11,8 @@ namespace binpick::planning {
 /// enumerating them.
 inline double extreme_z(const OrientedBox& b, double sign) {
   const Eigen::Matrix3d& R = b.X_AB.linear();
-  const double reach = std::abs(R(2, 0)) * b.half_extents.x() + std::abs(R(2, 1)) * b.half_extents.y() +
-                       std::abs(R(2, 2)) * b.half_extents.z();
+  const double reach =
+      std::abs(R(2, 0)) * b.half_extents.x() + std::abs(R(2, 1)) * b.half_extents.y() + std::abs(R(2, 2)) * b.half_extents.z();
   return b.X_AB.translation().z() + sign * reach;
 }
 inline double lowest_z(const OrientedBox& b) { return extreme_z(b, -1.0); }

@@ -10,9 +10,9 @@ namespace binpick::planning {
 namespace {
 
 const ObjectModel& model_at(const std::vector<ObjectModel>& models, int index, const std::string& what) {
-  require_input(index >= 0 && index < static_cast<int>(models.size()),
-                what + ": model index " + std::to_string(index) + " is out of range (" +
-                    std::to_string(models.size()) + " models)");
+  require_input(
+      index >= 0 && index < static_cast<int>(models.size()),
+      what + ": model index " + std::to_string(index) + " is out of range (" + std::to_string(models.size()) + " models)");
   return models[index];
 }
 
@@ -49,8 +49,8 @@ std::vector<EnvironmentBox> bin_boxes(const BinParams& bin) {
 }
 
 Environment build_environment(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected,
-                              const std::vector<PossibleObject>& possible, Condition condition,
-                              const BinParams& bin, const std::vector<std::pair<int, Pose>>& known_objects) {
+                              const std::vector<PossibleObject>& possible, Condition condition, const BinParams& bin,
+                              const std::vector<std::pair<int, Pose>>& known_objects) {
   require_input((bin.inner_size.array() > 0).all() && bin.wall_thickness > 0,
                 "planning: bin inner_size and wall_thickness must be positive");
   Environment env;

@@ -85,9 +85,7 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
       }
     }
   }
-  std::stable_sort(out.begin(), out.end(), [](const GraspCandidate& a, const GraspCandidate& b) {
-    return a.tilt < b.tilt;
-  });
+  std::stable_sort(out.begin(), out.end(), [](const GraspCandidate& a, const GraspCandidate& b) { return a.tilt < b.tilt; });
   return out;
 }
 

@@ -39,9 +39,7 @@ std::vector<Pose> link_poses(const RobotModel& robot, const std::vector<double>&
 
 Pose tip_pose(const RobotModel& robot, const std::vector<double>& q) { return link_poses(robot, q).back(); }
 Pose flange_pose(const RobotModel& robot, const std::vector<double>& q) { return tip_pose(robot, q) * robot.X_TipF; }
-Pose gripper_pose(const RobotModel& robot, const std::vector<double>& q) {
-  return flange_pose(robot, q) * robot.X_FG;
-}
+Pose gripper_pose(const RobotModel& robot, const std::vector<double>& q) { return flange_pose(robot, q) * robot.X_FG; }
 
 bool within_limits(const RobotModel& robot, const std::vector<double>& q, double tolerance) {
   std::size_t i = 0;
@@ -53,8 +51,8 @@ bool within_limits(const RobotModel& robot, const std::vector<double>& q, double
   return i == q.size();
 }
 
-std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose& X_BG_target,
-                                            const std::vector<double>& seed, const IkParams& params) {
+std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose& X_BG_target, const std::vector<double>& seed,
+                                            const IkParams& params) {
   const int n = robot.dof();
   const std::vector<double> lo = robot.lower_limits();
   const std::vector<double> hi = robot.upper_limits();
@@ -85,8 +83,7 @@ std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose&
     Eigen::Matrix<double, 6, 1> e;
     e.head<3>() = X_BG_target.translation() - X_BG.translation();
     e.tail<3>() = rotation_error(X_BG_target.linear(), X_BG.linear());
-    if (e.head<3>().norm() < params.position_tolerance && e.tail<3>().norm() < params.orientation_tolerance)
-      return q;
+    if (e.head<3>().norm() < params.position_tolerance && e.tail<3>().norm() < params.orientation_tolerance) return q;
     for (int i = 0; i < n; ++i) {
       J.block<3, 1>(0, i) = axis[i].cross(X_BG.translation() - origin[i]);
       J.block<3, 1>(3, i) = axis[i];
@@ -102,8 +99,7 @@ std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose&
   return std::nullopt;
 }
 
-std::vector<std::vector<double>> solve_ik_branches(const RobotModel& robot, const Pose& X_BG_target,
-                                                   const IkParams& params) {
+std::vector<std::vector<double>> solve_ik_branches(const RobotModel& robot, const Pose& X_BG_target, const IkParams& params) {
   const int n = robot.dof();
   const std::vector<double> lo = robot.lower_limits();
   const std::vector<double> hi = robot.upper_limits();
@@ -159,8 +155,7 @@ std::vector<std::vector<double>> solve_ik_branches(const RobotModel& robot, cons
   return out;
 }
 
-std::optional<std::vector<double>> solve_ik_global(const RobotModel& robot, const Pose& X_BG_target,
-                                                   const IkParams& params) {
+std::optional<std::vector<double>> solve_ik_global(const RobotModel& robot, const Pose& X_BG_target, const IkParams& params) {
   auto all = solve_ik_branches(robot, X_BG_target, params);
   if (all.empty()) return std::nullopt;
   return all.front();

@@ -28,7 +28,6 @@ const char* kPartNames[] = {"palm", "finger_-y", "finger_+y"};
 // Height above the bin rim at which the approach starts and the lift ends at the latest.
 constexpr double kEndClearance = 0.01;  // m
 
-
 struct Line {
   Pose X_WG;            // at the grasp
   Eigen::Vector3d z_W;  // approach direction: the gripper moves along +z
@@ -51,9 +50,7 @@ struct Check {
   std::vector<const EnvironmentBox*> boxes;  // inflated, target excluded
 };
 
-std::string describe(const EnvironmentBox& b) {
-  return std::string(to_string(b.kind)) + " box " + std::to_string(b.source);
-}
+std::string describe(const EnvironmentBox& b) { return std::string(to_string(b.kind)) + " box " + std::to_string(b.source); }
 
 // First contact of the swept gripper: during the approach the highest contact on the line, else
 // during the lift (above the approach start) the lowest.
@@ -164,8 +161,7 @@ ArmResult check_arm_branch(const Line& line, const RobotModel& robot, const Pose
     double jump = 0.0;
     for (std::size_t i = 0; i < q->size(); ++i) jump = std::max(jump, std::abs((*q)[i] - qs[from][i]));
     if (jump > kMaxJointStep) {
-      fail("no-ik", tl[to].first, tl[to].second,
-           "joint path discontinuous (" + std::to_string(jump) + " rad between samples)");
+      fail("no-ik", tl[to].first, tl[to].second, "joint path discontinuous (" + std::to_string(jump) + " rad between samples)");
       return false;
     }
     qs[to] = *q;
@@ -205,8 +201,8 @@ ArmResult check_arm_branch(const Line& line, const RobotModel& robot, const Pose
           if (!fcl_shape_box_collide(*shape.geometry, X_WS, e->box_W)) continue;
           std::ostringstream os;
           os.precision(4);
-          os << robot.links[l].name << " hits " << describe(*e) << (tl[k].second ? " lifting" : " approaching")
-             << " at " << tl[k].first << " m above the grasp";
+          os << robot.links[l].name << " hits " << describe(*e) << (tl[k].second ? " lifting" : " approaching") << " at "
+             << tl[k].first << " m above the grasp";
           Rejection r;
           r.reason = "collision";
           r.part = robot.links[l].name;
@@ -226,8 +222,8 @@ ArmResult check_arm_branch(const Line& line, const RobotModel& robot, const Pose
 
 // Each IK branch at the grasp pose (elbow, wrist) is followed along the line; the first that is
 // continuous and collision-free wins, else the best branch's failure is reported.
-ArmResult check_arm(const Line& line, const RobotModel& robot, const Pose& X_WB, const Pose& X_FG_planner,
-                    const Check& check, double step) {
+ArmResult check_arm(const Line& line, const RobotModel& robot, const Pose& X_WB, const Pose& X_FG_planner, const Check& check,
+                    double step) {
   constexpr std::size_t kMaxBranches = 4;
   const Pose X_grasp_B = X_WB.inverse() * line.at(0.0) * (X_FG_planner.inverse() * robot.X_FG);
   const auto branches = solve_ik_branches(robot, X_grasp_B);
@@ -246,7 +242,8 @@ ArmResult check_arm(const Line& line, const RobotModel& robot, const Pose& X_WB,
     if (!result.rejection) return result;
     if (b == 0) first = std::move(result);
   }
-  if (branches.size() > 1) first.rejection->detail += " (best of " + std::to_string(std::min(kMaxBranches, branches.size())) + " IK branches)";
+  if (branches.size() > 1)
+    first.rejection->detail += " (best of " + std::to_string(std::min(kMaxBranches, branches.size())) + " IK branches)";
   return first;
 }
 
@@ -273,21 +270,20 @@ void fill_waypoints(PickPlan& plan, const Line& line, double step, std::vector<W
 
 }  // namespace
 
-PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected,
-                   const Environment& env, const PlanningParams& params, const RobotModel* robot,
-                   const Ranker& ranker) {
+PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected, const Environment& env,
+                   const PlanningParams& params, const RobotModel* robot, const Ranker& ranker) {
   require_input(params.sample_step > 0 && params.sample_step <= 0.01,
                 "planning: sample_step must be in (0, 0.01] m, got " + std::to_string(params.sample_step));
   require_input(params.approach_height > 0 && std::isfinite(params.approach_height),
                 "planning: approach_height must be positive, got " + std::to_string(params.approach_height));
   require_input(params.lift_height >= 0 && std::isfinite(params.lift_height),
                 "planning: lift_height must be non-negative, got " + std::to_string(params.lift_height));
-  require_input(params.box_inflation >= 0, "planning: box_inflation must be non-negative, got " +
-                                               std::to_string(params.box_inflation));
+  require_input(params.box_inflation >= 0,
+                "planning: box_inflation must be non-negative, got " + std::to_string(params.box_inflation));
   for (std::size_t i = 0; i < detected.size(); ++i)
     require_input(detected[i].model >= 0 && detected[i].model < static_cast<int>(models.size()),
-                  "planning: detected object " + std::to_string(i) + " has model index " +
-                      std::to_string(detected[i].model) + " (" + std::to_string(models.size()) + " models)");
+                  "planning: detected object " + std::to_string(i) + " has model index " + std::to_string(detected[i].model) +
+                      " (" + std::to_string(models.size()) + " models)");
 
   const std::vector<int> order = ranker ? ranker(models, detected) : rank_highest_first(models, detected);
   {
@@ -346,7 +342,8 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
       if (e->kind == BoxKind::kBin) clear_z = std::max(clear_z, highest_z(e->box_W));
     clear_z += kEndClearance;
 
-    const std::vector<GraspCandidate> grasps = grasp_candidates(model, X_WO, use_arm, params.approach_rotations, params.approach_rotation_step);
+    const std::vector<GraspCandidate> grasps =
+        grasp_candidates(model, X_WO, use_arm, params.approach_rotations, params.approach_rotation_step);
     if (grasps.empty()) {
       Rejection r;
       r.candidate = target;
@@ -358,9 +355,13 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
       continue;
     }
     for (const GraspCandidate& g : grasps) {
-      const std::string which = " (grasp " + std::to_string(g.grasp) + (g.symmetry >= 0 ? ", symmetry " + std::to_string(g.symmetry) : "") +
-                                (g.flipped ? ", flipped" : "") +
-                                (g.approach_rotation != 0.0 ? ", approach turned " + std::to_string(static_cast<int>(std::lround(g.approach_rotation * 180.0 / M_PI))) + " deg" : "") + ")";
+      const std::string which =
+          " (grasp " + std::to_string(g.grasp) + (g.symmetry >= 0 ? ", symmetry " + std::to_string(g.symmetry) : "") +
+          (g.flipped ? ", flipped" : "") +
+          (g.approach_rotation != 0.0
+               ? ", approach turned " + std::to_string(static_cast<int>(std::lround(g.approach_rotation * 180.0 / M_PI))) + " deg"
+               : "") +
+          ")";
       if (g.jaw_opening > params.gripper.max_opening || g.jaw_opening <= 0) {
         Rejection r;
         r.candidate = target;

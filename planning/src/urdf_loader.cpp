@@ -55,8 +55,7 @@ class UrdfChecker {
 
   [[noreturn]] void fail(const std::string& what) const { throw InputError(path_.string() + ": " + what); }
 
-  void number_attr(const TiXmlElement* e, const char* attr, std::size_t n, const std::string& where,
-                   bool required) const {
+  void number_attr(const TiXmlElement* e, const char* attr, std::size_t n, const std::string& where, bool required) const {
     const char* v = e->Attribute(attr);
     if (v == nullptr) {
       if (required) fail(where + ": missing attribute '" + attr + "'");
@@ -113,7 +112,7 @@ class UrdfChecker {
     if (links.empty()) fail("the robot has no <link>");
 
     std::map<std::string, std::vector<std::string>> parent_joints;  // child link -> joints
-    std::map<std::string, std::vector<std::string>> children;      // parent link -> child links
+    std::map<std::string, std::vector<std::string>> children;       // parent link -> child links
     std::set<std::string> joints;
     for (const TiXmlElement* j = robot->FirstChildElement("joint"); j; j = j->NextSiblingElement("joint")) {
       const char* name_c = j->Attribute("name");
@@ -139,8 +138,7 @@ class UrdfChecker {
         if (const TiXmlElement* a = j->FirstChildElement("axis")) {
           number_attr(a, "xyz", 3, where + " <axis>", false);
           std::vector<double> v;
-          if (a->Attribute("xyz") && parse_numbers(a->Attribute("xyz"), 3, v) &&
-              Eigen::Vector3d(v[0], v[1], v[2]).norm() < 1e-9)
+          if (a->Attribute("xyz") && parse_numbers(a->Attribute("xyz"), 3, v) && Eigen::Vector3d(v[0], v[1], v[2]).norm() < 1e-9)
             fail(where + " <axis>: the axis must not be zero");
         }
       }
@@ -181,7 +179,8 @@ class UrdfChecker {
     for (const std::string& l : link_order)
       if (state[l] == 0) dfs(l);
     for (const auto& [link, js] : parent_joints)
-      if (js.size() > 1) fail("link " + squote(link) + " is the child of two joints (" + squote(js[0]) + ", " + squote(js[1]) + ")");
+      if (js.size() > 1)
+        fail("link " + squote(link) + " is the child of two joints (" + squote(js[0]) + ", " + squote(js[1]) + ")");
     std::vector<std::string> roots;
     for (const std::string& l : link_order)
       if (!parent_joints.count(l)) roots.push_back(l);
@@ -206,8 +205,8 @@ class CaptureHandler : public console_bridge::OutputHandler {
   std::string messages;
 };
 
-std::filesystem::path resolve_mesh(const std::string& uri, const std::filesystem::path& urdf,
-                                   const UrdfLoadOptions& options, const std::string& where) {
+std::filesystem::path resolve_mesh(const std::string& uri, const std::filesystem::path& urdf, const UrdfLoadOptions& options,
+                                   const std::string& where) {
   const std::string pkg_prefix = "package://";
   const std::string file_prefix = "file://";
   if (uri.rfind(pkg_prefix, 0) == 0) {
@@ -216,13 +215,12 @@ std::filesystem::path resolve_mesh(const std::string& uri, const std::filesystem
     const std::string pkg = rest.substr(0, slash);
     const std::string rel = slash == std::string::npos ? "" : rest.substr(slash + 1);
     if (auto it = options.package_dirs.find(pkg); it != options.package_dirs.end()) return it->second / rel;
-    for (std::filesystem::path dir = std::filesystem::absolute(urdf).parent_path(); !dir.empty();
-         dir = dir.parent_path()) {
+    for (std::filesystem::path dir = std::filesystem::absolute(urdf).parent_path(); !dir.empty(); dir = dir.parent_path()) {
       if (dir.filename() == pkg) return dir / rel;
       if (dir == dir.parent_path()) break;
     }
-    throw InputError(urdf.string() + ": " + where + ": package " + squote(pkg) +
-                     " of mesh " + squote(uri) + " is unknown (no such ancestor folder; pass its folder in package_dirs)");
+    throw InputError(urdf.string() + ": " + where + ": package " + squote(pkg) + " of mesh " + squote(uri) +
+                     " is unknown (no such ancestor folder; pass its folder in package_dirs)");
   }
   if (uri.rfind(file_prefix, 0) == 0) return uri.substr(file_prefix.size());
   const std::filesystem::path p(uri);
@@ -287,8 +285,7 @@ OrientedBox shapes_bounding_box(const std::vector<LinkShape>& shapes) {
       Eigen::Vector3d h = s.half_extents;
       if (s.kind == LinkShape::Kind::kCylinder) h = Eigen::Vector3d(s.radius, s.radius, 0.5 * s.length);
       if (s.kind == LinkShape::Kind::kSphere) h = Eigen::Vector3d::Constant(s.radius);
-      for (int c = 0; c < 8; ++c)
-        pts.emplace_back((c & 1 ? 1 : -1) * h.x(), (c & 2 ? 1 : -1) * h.y(), (c & 4 ? 1 : -1) * h.z());
+      for (int c = 0; c < 8; ++c) pts.emplace_back((c & 1 ? 1 : -1) * h.x(), (c & 2 ? 1 : -1) * h.y(), (c & 4 ? 1 : -1) * h.z());
     }
     for (const auto& p : pts) box.extend(s.X_LS * p);
   }
@@ -418,8 +415,8 @@ RobotModel load_robot_urdf(const std::filesystem::path& urdf, const UrdfLoadOpti
     robot.segments.push_back(seg);
   }
   if (robot.dof() == 0)
-    throw InputError(urdf.string() + ": no revolute joint between root " + squote(chain.front()->name) +
-                     " and tip " + squote(tip));
+    throw InputError(urdf.string() + ": no revolute joint between root " + squote(chain.front()->name) + " and tip " +
+                     squote(tip));
   build_collision_cache(robot);
   return robot;
 }

@@ -15,15 +15,15 @@ namespace binpick::recognition::detail {
 
 namespace {
 
-constexpr double kNeighbourMaxTurn = 0.2;   // rad between adjacent normals inside one region
-constexpr double kMinNormalSpread = 0.01;   // variance of normals across the axis (≈ 20° arc)
-constexpr double kMaxOffAxisRatio = 0.25;   // normals must lie near one great circle
+constexpr double kNeighbourMaxTurn = 0.2;               // rad between adjacent normals inside one region
+constexpr double kMinNormalSpread = 0.01;               // variance of normals across the axis (≈ 20° arc)
+constexpr double kMaxOffAxisRatio = 0.25;               // normals must lie near one great circle
 constexpr double kMinRadius = 0.005, kMaxRadius = 0.1;  // m
-constexpr double kMinRadialAgreement = 0.9; // mean |normal · radial direction|
+constexpr double kMinRadialAgreement = 0.9;             // mean |normal · radial direction|
 constexpr double kMinInlierFraction = 0.7;
-constexpr double kMaxRmsFraction = 0.5;     // of plane_distance_tol
-constexpr double kThinPlaneHalfWidth = 0.01; // m
-constexpr int kFitSamples = 600;            // points enough for the start and the trimming rounds
+constexpr double kMaxRmsFraction = 0.5;       // of plane_distance_tol
+constexpr double kThinPlaneHalfWidth = 0.01;  // m
+constexpr int kFitSamples = 600;              // points enough for the start and the trimming rounds
 
 struct CircleFit {
   double cx = 0, cy = 0, r = 0, rms = 0;
@@ -99,8 +99,7 @@ bool normals_axis(const Cloud& cloud, const std::vector<int>& px, Eigen::Vector3
 
 // Gauss-Newton on the geometric distances |(p - c)⊥| - r over the axis direction (2 DoF), the axis
 // position (2 DoF) and the radius. Returns false when it diverges.
-bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vector3d& axis, Eigen::Vector3d& c,
-                     double& r) {
+bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vector3d& axis, Eigen::Vector3d& c, double& r) {
 #if defined(BINPICK_FEATURES_AVX2)
   const bool wide = simd_level() >= SimdLevel::kAvx2;
 #else
@@ -121,8 +120,8 @@ bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vect
     const double b1x = a1.x(), b1y = a1.y(), b1z = a1.z(), b2x = a2.x(), b2y = a2.y(), b2z = a2.z();
 #if defined(BINPICK_FEATURES_AVX2)
     if (wide)
-      avx2::cylinder_normal_equations(cloud.points.data()->data(), px.data(), px.size(), axis.data(), a1.data(),
-                                      a2.data(), c.data(), r, A, g);
+      avx2::cylinder_normal_equations(cloud.points.data()->data(), px.data(), px.size(), axis.data(), a1.data(), a2.data(),
+                                      c.data(), r, A, g);
 #endif
     const std::size_t scalar_points = wide ? 0 : px.size();  // the portable loop, when it runs
     for (std::size_t q = 0; q < scalar_points; ++q) {
@@ -161,8 +160,8 @@ bool refine_cylinder(const Cloud& cloud, const std::vector<int>& px, Eigen::Vect
 }
 
 // Distances of the pixels to the cylinder surface.
-void surface_residuals(const Cloud& cloud, const std::vector<int>& px, const Eigen::Vector3d& axis,
-                       const Eigen::Vector3d& c, double r, std::vector<double>& res) {
+void surface_residuals(const Cloud& cloud, const std::vector<int>& px, const Eigen::Vector3d& axis, const Eigen::Vector3d& c,
+                       double r, std::vector<double>& res) {
   res.clear();
   for (int i : px) {
     const Eigen::Vector3d w = cloud.points[i].cast<double>() - c;
@@ -173,9 +172,8 @@ void surface_residuals(const Cloud& cloud, const std::vector<int>& px, const Eig
 // Fits a cylinder to the component `px`: axis from the normals, circle in the plane ⊥ axis, then a
 // full geometric refinement, trimming points off the surface (crease pixels, a few pixels of an
 // adjacent face) at 3 robust sigmas. On success `inliers` holds the kept pixels.
-bool fit_cylinder(const Cloud& cloud, const CameraIntrinsics& K, const RecognitionParams& params,
-                  const std::vector<int>& px, std::vector<int>& inliers, std::vector<Eigen::Vector2d>& q,
-                  std::vector<double>& res, SceneCylinder& cyl) {
+bool fit_cylinder(const Cloud& cloud, const CameraIntrinsics& K, const RecognitionParams& params, const std::vector<int>& px,
+                  std::vector<int>& inliers, std::vector<Eigen::Vector2d>& q, std::vector<double>& res, SceneCylinder& cyl) {
   Eigen::Vector3d axis, a1;
   if (!normals_axis(cloud, px, axis, a1)) return false;
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -257,9 +255,8 @@ bool fit_cylinder(const Cloud& cloud, const CameraIntrinsics& K, const Recogniti
 
 }  // namespace
 
-std::vector<SceneCylinder> extract_cylinders(const Cloud& cloud, const CameraIntrinsics& K,
-                                             const RecognitionParams& params, std::vector<ScenePlane>& planes,
-                                             std::vector<int>& label) {
+std::vector<SceneCylinder> extract_cylinders(const Cloud& cloud, const CameraIntrinsics& K, const RecognitionParams& params,
+                                             std::vector<ScenePlane>& planes, std::vector<int>& label) {
   std::vector<SceneCylinder> cylinders;
   const int W = cloud.width, H = cloud.height, N = W * H;
   const int P = static_cast<int>(planes.size());
@@ -272,9 +269,7 @@ std::vector<SceneCylinder> extract_cylinders(const Cloud& cloud, const CameraInt
     const float cos_turn = static_cast<float>(std::cos(kNeighbourMaxTurn));
     // The label first: most pixels belong to a wide plane, and the scan over the whole image then
     // never reads their normals.
-    const auto candidate = [&](int i) {
-      return (label[i] < 0 || thin[label[i]]) && cloud.has_normal(i);
-    };
+    const auto candidate = [&](int i) { return (label[i] < 0 || thin[label[i]]) && cloud.has_normal(i); };
     static thread_local ImageBuffer<char> seen;  // reused between frames (see features.cpp)
     static thread_local std::vector<int> queue;
     seen.assign(static_cast<std::size_t>(N), 0);

@@ -34,13 +34,12 @@ double diameter_of(const ObjectModel& m) {
 }
 
 struct Matching {
-  std::vector<int> gt_of_detection;   // -1 = false detection
-  std::vector<int> detection_of_gt;   // -1 = not detected
+  std::vector<int> gt_of_detection;  // -1 = false detection
+  std::vector<int> detection_of_gt;  // -1 = not detected
 };
 
-Matching match(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& det,
-               const std::vector<int>& order, const std::vector<GroundTruthObject>& gt,
-               const std::vector<std::vector<double>>& mssd_table, double fraction) {
+Matching match(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& det, const std::vector<int>& order,
+               const std::vector<GroundTruthObject>& gt, const std::vector<std::vector<double>>& mssd_table, double fraction) {
   Matching m{std::vector<int>(det.size(), -1), std::vector<int>(gt.size(), -1)};
   for (int d : order) {
     int best = -1;

@@ -14,7 +14,8 @@ std::vector<Pose> face_poses(const ObjectModel& model, int face, const ScenePlan
   const PlanarFeature& mp = model.planes[face];
   // Long and short sides of both rectangles, with the axis along each.
   auto sides = [](double hu, double hv, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
-    return hu >= hv ? std::make_pair(std::make_pair(hu, hv), std::make_pair(u, v)) : std::make_pair(std::make_pair(hv, hu), std::make_pair(v, u));
+    return hu >= hv ? std::make_pair(std::make_pair(hu, hv), std::make_pair(u, v))
+                    : std::make_pair(std::make_pair(hv, hu), std::make_pair(v, u));
   };
   const auto [m_half, m_axes] = sides(mp.rect_half_u, mp.rect_half_v, mp.rect_axis_u_O, mp.rect_axis_v_O);
   const auto [s_half, s_axes] = sides(plane.rect_half_u, plane.rect_half_v, plane.rect_axis_u_C, plane.rect_axis_v_C);

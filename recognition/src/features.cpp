@@ -54,8 +54,7 @@ CameraIntrinsics binned_intrinsics(const CameraIntrinsics& K) {
 
 }  // namespace
 
-SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics,
-                               const RecognitionParams& params) {
+SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params) {
   detail::validate_depth_for_features(depth, intrinsics);
   require_input(std::isfinite(params.normal_radius_px) && params.normal_radius_px >= 1.0 && params.normal_radius_px <= 64.0,
                 "recognition.normal_radius_px must be in [1, 64], got " + std::to_string(params.normal_radius_px));

@@ -24,8 +24,7 @@ BINPICK_AVX2 inline void transpose4(__m256d& a, __m256d& b, __m256d& c, __m256d&
 }  // namespace
 
 BINPICK_AVX2 void cylinder_normal_equations(const float* points, const int* px, std::size_t n, const double* axis,
-                                            const double* a1, const double* a2, const double* c, double r, double* A,
-                                            double* g) {
+                                            const double* a1, const double* a2, const double* c, double r, double* A, double* g) {
   // Four points' residual and Jacobian in the lanes (the scalar loop's expressions), then added
   // point by point: the full symmetric 5×5 in rows of four (J[a]·J[b] = J[b]·J[a] exactly), so
   // each sum sees the same additions in the same order as the scalar loop's upper triangle.
@@ -65,10 +64,8 @@ BINPICK_AVX2 void cylinder_normal_equations(const float* points, const int* px, 
     const __m256d wy = _mm256_sub_pd(_mm256_setr_pd(p0[1], p1[1], p2[1], p3[1]), cy);
     const __m256d wz = _mm256_sub_pd(_mm256_setr_pd(p0[2], p1[2], p2[2], p3[2]), cz);
     const __m256d wa = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, ax), _mm256_mul_pd(wy, ay)), _mm256_mul_pd(wz, az));
-    const __m256d w1 =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, b1x), _mm256_mul_pd(wy, b1y)), _mm256_mul_pd(wz, b1z));
-    const __m256d w2 =
-        _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, b2x), _mm256_mul_pd(wy, b2y)), _mm256_mul_pd(wz, b2z));
+    const __m256d w1 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, b1x), _mm256_mul_pd(wy, b1y)), _mm256_mul_pd(wz, b1z));
+    const __m256d w2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(wx, b2x), _mm256_mul_pd(wy, b2y)), _mm256_mul_pd(wz, b2z));
     const __m256d rho2 = _mm256_add_pd(_mm256_mul_pd(w1, w1), _mm256_mul_pd(w2, w2));
     const int ok = _mm256_movemask_pd(_mm256_cmp_pd(rho2, tiny, _CMP_GT_OQ));
     const __m256d rho = _mm256_sqrt_pd(rho2), inv_rho = _mm256_div_pd(one, rho);

@@ -28,7 +28,8 @@ struct PixelIndexer {
   std::uint64_t magic = 0;
   bool fast = false;
   PixelIndexer(int w, int h)
-      : width(w), magic(((std::uint64_t{1} << 40) + static_cast<std::uint64_t>(w) - 1) / static_cast<std::uint64_t>(w)),
+      : width(w),
+        magic(((std::uint64_t{1} << 40) + static_cast<std::uint64_t>(w) - 1) / static_cast<std::uint64_t>(w)),
         fast(static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) < (std::uint64_t{1} << 24) && w < 65536) {}
   [[nodiscard]] int row(int i) const {
     return fast ? static_cast<int>((static_cast<std::uint64_t>(i) * magic) >> 40) : i / width;
@@ -51,9 +52,7 @@ struct Cloud {
 
 /// Largest |Δz| between two pixels `steps` apart that still counts as one surface: a surface
 /// inclined up to ~76° to the view ray plus a fixed allowance for range noise.
-inline float jump_tolerance(float z, float inv_fx, int steps) {
-  return static_cast<float>(steps) * z * inv_fx * 4.0f + 0.003f;
-}
+inline float jump_tolerance(float z, float inv_fx, int steps) { return static_cast<float>(steps) * z * inv_fx * 4.0f + 0.003f; }
 
 /// First and second moments of a point set, enough to refit a plane and to merge regions.
 struct Moments {
@@ -64,13 +63,27 @@ struct Moments {
   void add(const Eigen::Vector3f& p) {
     const double x = p.x(), y = p.y(), z = p.z();
     n += 1.0;
-    sx += x; sy += y; sz += z;
-    sxx += x * x; sxy += x * y; sxz += x * z; syy += y * y; syz += y * z; szz += z * z;
+    sx += x;
+    sy += y;
+    sz += z;
+    sxx += x * x;
+    sxy += x * y;
+    sxz += x * z;
+    syy += y * y;
+    syz += y * z;
+    szz += z * z;
   }
   void merge(const Moments& o) {
     n += o.n;
-    sx += o.sx; sy += o.sy; sz += o.sz;
-    sxx += o.sxx; sxy += o.sxy; sxz += o.sxz; syy += o.syy; syz += o.syz; szz += o.szz;
+    sx += o.sx;
+    sy += o.sy;
+    sz += o.sz;
+    sxx += o.sxx;
+    sxy += o.sxy;
+    sxz += o.sxz;
+    syy += o.syy;
+    syz += o.syz;
+    szz += o.szz;
   }
   [[nodiscard]] Eigen::Vector3d centroid() const { return Eigen::Vector3d(sx, sy, sz) / n; }
   [[nodiscard]] Eigen::Matrix3d covariance() const;
@@ -103,9 +116,8 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& intrinsics, C
 /// Region growing of planes over the free pixels; writes plane indices into `label` (others stay
 /// kFree or kCurved) and returns the fitted planes (rectangles included). Seeds are fitted on
 /// block×block cells (8 at full resolution, 4 on the 2×2-binned cloud: the same 8 image pixels).
-std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& intrinsics,
-                                       const RecognitionParams& params, int normal_half_window,
-                                       std::vector<int>& label, int block = 8);
+std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& intrinsics, const RecognitionParams& params,
+                                       int normal_half_window, std::vector<int>& label, int block = 8);
 
 /// Area, pixel count and covering rectangle of each plane from the pixels labelled with its index
 /// (labels outside 0..planes.size()-1 are ignored) of an image with the intrinsics K.

@@ -56,8 +56,6 @@ std::size_t HoughSpace::bytes() const {
   return cells_.size() * node + cells_.bucket_count() * sizeof(void*) + vote_count_ * sizeof(int);
 }
 
-std::size_t HoughSpace::dense_bytes() const {
-  return static_cast<std::size_t>(n_) * n_ * n_ * sizeof(std::int32_t);
-}
+std::size_t HoughSpace::dense_bytes() const { return static_cast<std::size_t>(n_) * n_ * n_ * sizeof(std::int32_t); }
 
 }  // namespace binpick::recognition

@@ -40,8 +40,10 @@ struct HugePageAllocator {
   }
 
   void deallocate(T* p, std::size_t n) noexcept {
-    if (n * sizeof(T) < kMinBytes) ::operator delete(p);
-    else std::free(p);
+    if (n * sizeof(T) < kMinBytes)
+      ::operator delete(p);
+    else
+      std::free(p);
   }
 
   template <class U>

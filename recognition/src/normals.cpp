@@ -82,8 +82,8 @@ void back_project(const DepthImage& depth, const CameraIntrinsics& K, Cloud& clo
       Eigen::Vector3f* prow = cloud.points.data() + static_cast<std::size_t>(v) * depth.width;
       const __m128 zero = _mm_setzero_ps(), vcx = _mm_set1_ps(cx), vifx = _mm_set1_ps(ifx);
       const __m128 vyv = _mm_set1_ps(yv), four = _mm_set1_ps(4.0f);
-      __m128 uf = _mm_setr_ps(static_cast<float>(u0), static_cast<float>(u0 + 1), static_cast<float>(u0 + 2),
-                              static_cast<float>(u0 + 3));
+      __m128 uf =
+          _mm_setr_ps(static_cast<float>(u0), static_cast<float>(u0 + 1), static_cast<float>(u0 + 2), static_cast<float>(u0 + 3));
       for (; u0 + 4 <= depth.width; u0 += 4, uf = _mm_add_ps(uf, four)) {
         const __m128 z = _mm_loadu_ps(zrow + u0);
         const __m128 ok = _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(z, z), zero), _mm_cmpgt_ps(z, zero));
@@ -108,8 +108,8 @@ namespace {
 
 // The tangents of pixel u of a row (its points; `up` and `down`: the rows h above and below, null
 // past the border) into L's eight channels.
-inline void pixel_tangents(const Eigen::Vector3f* row, const Eigen::Vector3f* up, const Eigen::Vector3f* down, int W,
-                           int h, float ifx, float* L, int u) {
+inline void pixel_tangents(const Eigen::Vector3f* row, const Eigen::Vector3f* up, const Eigen::Vector3f* down, int W, int h,
+                           float ifx, float* L, int u) {
   constexpr int C = 8;
   // A tangent over `h` pixels each way, one-sided next to a jump or a hole so normals reach
   // up to an object's silhouette. A missing point has z = NaN, which fails every |Δz| < tol
@@ -255,8 +255,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
         const __m128 Xc = _mm_loadu_ps(xc + u), Yc = _mm_loadu_ps(yc + u), Zc = _mm_loadu_ps(zc + u);
         // jump_tolerance(z, ifx, h), in its order of operations.
         const __m128 tol = _mm_add_ps(_mm_mul_ps(_mm_mul_ps(_mm_mul_ps(steps, Zc), vifx), four), slack);
-        const auto tangent = [&](__m128 Xp, __m128 Yp, __m128 Zp, __m128 Xm, __m128 Ym, __m128 Zm, __m128* t,
-                                 __m128& valid) {
+        const auto tangent = [&](__m128 Xp, __m128 Yp, __m128 Zp, __m128 Xm, __m128 Ym, __m128 Zm, __m128* t, __m128& valid) {
           const __m128 okp = _mm_cmplt_ps(_mm_andnot_ps(sign, _mm_sub_ps(Zp, Zc)), tol);
           const __m128 okm = _mm_cmplt_ps(_mm_andnot_ps(sign, _mm_sub_ps(Zc, Zm)), tol);
           const __m128 any = _mm_or_ps(okp, okm);
@@ -269,8 +268,8 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
         __m128 ch[8];
         tangent(_mm_loadu_ps(xc + u + h), _mm_loadu_ps(yc + u + h), _mm_loadu_ps(zc + u + h), _mm_loadu_ps(xc + u - h),
                 _mm_loadu_ps(yc + u - h), _mm_loadu_ps(zc + u - h), ch, ch[6]);
-        tangent(_mm_loadu_ps(xd + u), _mm_loadu_ps(yd + u), _mm_loadu_ps(zd + u), _mm_loadu_ps(xu + u),
-                _mm_loadu_ps(yu + u), _mm_loadu_ps(zu + u), ch + 3, ch[7]);
+        tangent(_mm_loadu_ps(xd + u), _mm_loadu_ps(yd + u), _mm_loadu_ps(zd + u), _mm_loadu_ps(xu + u), _mm_loadu_ps(yu + u),
+                _mm_loadu_ps(zu + u), ch + 3, ch[7]);
         __m128 a0 = ch[0], a1 = ch[1], a2 = ch[2], a3 = ch[3];
         __m128 b0 = ch[4], b1 = ch[5], b2 = ch[6], b3 = ch[7];
         _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
@@ -317,9 +316,17 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
   const auto horizontal_pair = [&](int v) {
     soa_until(v + 1 + h);
     const auto tangent_rows = [&](int r) {
-      return avx2::TangentRows{soa_row(r, 0),     soa_row(r, 1),     soa_row(r, 2),     soa_row(r + h, 0),
-                               soa_row(r + h, 1), soa_row(r + h, 2), soa_row(r - h, 0), soa_row(r - h, 1),
-                               soa_row(r - h, 2), h,                 ifx};
+      return avx2::TangentRows{soa_row(r, 0),
+                               soa_row(r, 1),
+                               soa_row(r, 2),
+                               soa_row(r + h, 0),
+                               soa_row(r + h, 1),
+                               soa_row(r + h, 2),
+                               soa_row(r - h, 0),
+                               soa_row(r - h, 1),
+                               soa_row(r - h, 2),
+                               h,
+                               ifx};
     };
     const Eigen::Vector3f* row_a = points + static_cast<std::size_t>(v) * Wc;
     const Eigen::Vector3f* row_b = row_a + Wc;
@@ -333,8 +340,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
       pixel_tangents(row_b, row_b - hw, row_b + hw, W, h, ifx, Lb, u);
     }
     avx2::BoxChain ca, cb;
-    u = avx2::tangents_boxed2(tangent_rows(v), tangent_rows(v + 1), u, hi, W, La, Lb, ring_row(v), ring_row(v + 1), ca,
-                              cb);
+    u = avx2::tangents_boxed2(tangent_rows(v), tangent_rows(v + 1), u, hi, W, La, Lb, ring_row(v), ring_row(v + 1), ca, cb);
     for (; u < W; ++u) {
       pixel_tangents(row_a, row_a - hw, row_a + hw, W, h, ifx, La, u);
       pixel_tangents(row_b, row_b - hw, row_b + hw, W, h, ifx, Lb, u);
@@ -379,8 +385,7 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
     if (wide) {
       produce(v + h + 1);
       u0 = slid = avx2::normals_row(acc.data(), v - h >= 0 ? ring_row(v - h) : nullptr,
-                                    v + h + 1 < H ? ring_row(v + h + 1) : nullptr, prow->data(), W, min_count,
-                                    nrow->data());
+                                    v + h + 1 < H ? ring_row(v + h + 1) : nullptr, prow->data(), W, min_count, nrow->data());
     }
 #endif
 #if defined(__SSE2__)
@@ -398,15 +403,14 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
         const __m128 nx = _mm_sub_ps(_mm_mul_ps(ay, bz), _mm_mul_ps(az, by));
         const __m128 ny = _mm_sub_ps(_mm_mul_ps(az, bx), _mm_mul_ps(ax, bz));
         const __m128 nz = _mm_sub_ps(_mm_mul_ps(ax, by), _mm_mul_ps(ay, bx));
-        const __m128 len =
-            _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_add_ps(_mm_mul_ps(ny, ny), _mm_mul_ps(nz, nz))));
+        const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(nx, nx), _mm_add_ps(_mm_mul_ps(ny, ny), _mm_mul_ps(nz, nz))));
         const Eigen::Vector3f* p = prow + u0;
         const __m128 px = _mm_setr_ps(p[0].x(), p[1].x(), p[2].x(), p[3].x());
         const __m128 py = _mm_setr_ps(p[0].y(), p[1].y(), p[2].y(), p[3].y());
         const __m128 pz = _mm_setr_ps(p[0].z(), p[1].z(), p[2].z(), p[3].z());
         const __m128 finite = _mm_cmpeq_ps(_mm_sub_ps(pz, pz), zero);  // NaN and ±inf give NaN
-        const __m128 valid = _mm_and_ps(_mm_and_ps(finite, _mm_cmpgt_ps(len, tiny)),
-                                        _mm_and_ps(_mm_cmpnlt_ps(cu, minc), _mm_cmpnlt_ps(cv, minc)));
+        const __m128 valid =
+            _mm_and_ps(_mm_and_ps(finite, _mm_cmpgt_ps(len, tiny)), _mm_and_ps(_mm_cmpnlt_ps(cu, minc), _mm_cmpnlt_ps(cv, minc)));
         __m128 ux = _mm_div_ps(nx, len), uy = _mm_div_ps(ny, len), uz = _mm_div_ps(nz, len);
         const __m128 dot = _mm_add_ps(_mm_mul_ps(ux, px), _mm_add_ps(_mm_mul_ps(uy, py), _mm_mul_ps(uz, pz)));
         const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(dot, zero), sign);
@@ -438,9 +442,12 @@ void normals_by_row(const Cloud& cloud, const CameraIntrinsics& K, int h, RowOut
 #if defined(BINPICK_NORMALS_AVX2)
     if (wide) {
       const std::size_t o = static_cast<std::size_t>(slid) * C, n = C * Wc - o;
-      if (add < H && sub >= 0) avx2::slide(am + o, ring_row(sub) + o, ring_row(add) + o, n);
-      else if (add < H) avx2::add(am + o, ring_row(add) + o, n);
-      else if (sub >= 0) avx2::sub(am + o, ring_row(sub) + o, n);
+      if (add < H && sub >= 0)
+        avx2::slide(am + o, ring_row(sub) + o, ring_row(add) + o, n);
+      else if (add < H)
+        avx2::add(am + o, ring_row(add) + o, n);
+      else if (sub >= 0)
+        avx2::sub(am + o, ring_row(sub) + o, n);
       continue;
     }
 #endif
@@ -490,8 +497,7 @@ void compute_binned_normals(const Cloud& full, const CameraIntrinsics& K, int h,
 #if defined(BINPICK_NORMALS_AVX2)
     if (wide) {
       const std::size_t c0 = static_cast<std::size_t>(v) * W;
-      u = avx2::bin_row(r0->data(), r1->data(), n0->data(), n1->data(), W, ifx, out.points[c0].data(),
-                        out.normals[c0].data());
+      u = avx2::bin_row(r0->data(), r1->data(), n0->data(), n1->data(), W, ifx, out.points[c0].data(), out.normals[c0].data());
     }
 #endif
     for (; u < W; ++u) {
@@ -519,7 +525,8 @@ void compute_binned_normals(const Cloud& full, const CameraIntrinsics& K, int h,
       out.points[c] = n > 0 ? Eigen::Vector3f(sum / static_cast<float>(n)) : Eigen::Vector3f(kNaN, kNaN, kNaN);
       // A cell's normal: the mean of its pixels' normals, kept only when they agree (not across a crease).
       const float len = nsum.norm();
-      out.normals[c] = nn > 0 && len > 0.9f * static_cast<float>(nn) ? Eigen::Vector3f(nsum / len) : Eigen::Vector3f(kNaN, kNaN, kNaN);
+      out.normals[c] =
+          nn > 0 && len > 0.9f * static_cast<float>(nn) ? Eigen::Vector3f(nsum / len) : Eigen::Vector3f(kNaN, kNaN, kNaN);
     }
   };
   normals_by_row(
@@ -531,8 +538,7 @@ void compute_binned_normals(const Cloud& full, const CameraIntrinsics& K, int h,
 
 }  // namespace detail
 
-std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const CameraIntrinsics& intrinsics,
-                                              int half_window) {
+std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const CameraIntrinsics& intrinsics, int half_window) {
   detail::validate_depth_for_features(depth, intrinsics);
   require_input(half_window >= 1 && half_window <= 64,
                 "estimate_normals: half_window must be in 1..64, got " + std::to_string(half_window));

@@ -69,10 +69,10 @@ BINPICK_AVX2 inline void load_pairs8(const float* p, __m256* even, __m256* odd) 
   load_xyz8(p, a[0], a[1], a[2]);
   load_xyz8(p + 24, b[0], b[1], b[2]);
   for (int k = 0; k < 3; ++k) {
-    even[k] = _mm256_castpd_ps(
-        _mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a[k], b[k], _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
-    odd[k] = _mm256_castpd_ps(
-        _mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a[k], b[k], _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
+    even[k] =
+        _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a[k], b[k], _MM_SHUFFLE(2, 0, 2, 0))), 0xD8));
+    odd[k] =
+        _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(_mm256_shuffle_ps(a[k], b[k], _MM_SHUFFLE(3, 1, 3, 1))), 0xD8));
   }
 }
 
@@ -83,8 +83,7 @@ BINPICK_AVX2 inline __m256 or_nan(__m256 mask, __m256 x) {
 // One tangent of eight pixels (x, y, z of the centres; plus and minus neighbours), as the SSE2 loop
 // of normals.cpp: central difference, one-sided (doubled) next to a jump, zero without a neighbour.
 BINPICK_AVX2 inline void tangent(const float* xp, const float* yp, const float* zp, const float* xm, const float* ym,
-                                 const float* zm, __m256 Xc, __m256 Yc, __m256 Zc, __m256 tol, __m256* t,
-                                 __m256& valid) {
+                                 const float* zm, __m256 Xc, __m256 Yc, __m256 Zc, __m256 tol, __m256* t, __m256& valid) {
   const __m256 sign = _mm256_set1_ps(-0.0f), one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f);
   const __m256 Xp = _mm256_loadu_ps(xp), Yp = _mm256_loadu_ps(yp), Zp = _mm256_loadu_ps(zp);
   const __m256 Xm = _mm256_loadu_ps(xm), Ym = _mm256_loadu_ps(ym), Zm = _mm256_loadu_ps(zm);
@@ -139,8 +138,7 @@ BINPICK_AVX2 int tangents(const TangentRows& r, int u, int hi, float* L) {
     // jump_tolerance(z, ifx, h), in its order of operations.
     const __m256 tol = _mm256_add_ps(_mm256_mul_ps(_mm256_mul_ps(_mm256_mul_ps(steps, Zc), vifx), four), slack);
     __m256 ch[8];
-    tangent(r.xc + u + h, r.yc + u + h, r.zc + u + h, r.xc + u - h, r.yc + u - h, r.zc + u - h, Xc, Yc, Zc, tol, ch,
-            ch[6]);
+    tangent(r.xc + u + h, r.yc + u + h, r.zc + u + h, r.xc + u - h, r.yc + u - h, r.zc + u - h, Xc, Yc, Zc, tol, ch, ch[6]);
     tangent(r.xd + u, r.yd + u, r.zd + u, r.xu + u, r.yu + u, r.zu + u, Xc, Yc, Zc, tol, ch + 3, ch[7]);
     transpose8(ch);
     float* o = L + static_cast<std::size_t>(u) * 8;
@@ -152,8 +150,7 @@ BINPICK_AVX2 int tangents(const TangentRows& r, int u, int hi, float* L) {
 namespace {
 
 // Advances `chain` (running sum s) while the tangents it needs are in L[0..ready).
-BINPICK_AVX2 inline void box_advance(const float* L, int W, int h, float* out, BoxChain& chain, __m256& s,
-                                     int ready) {
+BINPICK_AVX2 inline void box_advance(const float* L, int W, int h, float* out, BoxChain& chain, __m256& s, int ready) {
   if (!chain.started) {
     const int first = h < W - 1 ? h : W - 1;
     if (ready <= first) return;
@@ -194,8 +191,8 @@ BINPICK_AVX2 void box_finish(const float* L, int W, int h, float* out, BoxChain&
 namespace {
 
 // box_advance() of two rows' chains, which advance in step (same width, same readiness).
-BINPICK_AVX2 inline void box_advance2(const float* La, const float* Lb, int W, int h, float* outa, float* outb,
-                                      BoxChain& ca, BoxChain& cb, __m256& sa, __m256& sb, int ready) {
+BINPICK_AVX2 inline void box_advance2(const float* La, const float* Lb, int W, int h, float* outa, float* outb, BoxChain& ca,
+                                      BoxChain& cb, __m256& sa, __m256& sb, int ready) {
   if (!ca.started) {
     const int first = h < W - 1 ? h : W - 1;
     if (ready <= first) return;
@@ -227,8 +224,8 @@ BINPICK_AVX2 inline void box_advance2(const float* La, const float* Lb, int W, i
 
 }  // namespace
 
-BINPICK_AVX2 int tangents_boxed2(const TangentRows& a, const TangentRows& b, int u, int hi, int W, float* La,
-                                 float* Lb, float* outa, float* outb, BoxChain& ca, BoxChain& cb) {
+BINPICK_AVX2 int tangents_boxed2(const TangentRows& a, const TangentRows& b, int u, int hi, int W, float* La, float* Lb,
+                                 float* outa, float* outb, BoxChain& ca, BoxChain& cb) {
   __m256 sa = _mm256_loadu_ps(ca.s), sb = _mm256_loadu_ps(cb.s);
   box_advance2(La, Lb, W, a.h, outa, outb, ca, cb, sa, sb, u);
   while (u + 8 <= hi) {
@@ -252,8 +249,7 @@ BINPICK_AVX2 void box_finish2(const float* La, const float* Lb, int W, int h, fl
 BINPICK_AVX2 void slide(float* a, const float* s, const float* e, std::size_t n) {
   std::size_t k = 0;
   for (; k + 8 <= n; k += 8)
-    _mm256_storeu_ps(a + k, _mm256_add_ps(_mm256_sub_ps(_mm256_loadu_ps(a + k), _mm256_loadu_ps(s + k)),
-                                          _mm256_loadu_ps(e + k)));
+    _mm256_storeu_ps(a + k, _mm256_add_ps(_mm256_sub_ps(_mm256_loadu_ps(a + k), _mm256_loadu_ps(s + k)), _mm256_loadu_ps(e + k)));
   for (; k < n; ++k) a[k] = (a[k] - s[k]) + e[k];
 }
 
@@ -286,28 +282,24 @@ BINPICK_AVX2 int normals_row(float* a, const float* sub_row, const float* add_ro
         _mm256_storeu_ps(qa + 8 * k, _mm256_add_ps(_mm256_sub_ps(c[k], _mm256_loadu_ps(sub_row + o + 8 * k)),
                                                    _mm256_loadu_ps(add_row + o + 8 * k)));
     } else if (add_row != nullptr) {
-      for (int k = 0; k < 8; ++k)
-        _mm256_storeu_ps(qa + 8 * k, _mm256_add_ps(c[k], _mm256_loadu_ps(add_row + o + 8 * k)));
+      for (int k = 0; k < 8; ++k) _mm256_storeu_ps(qa + 8 * k, _mm256_add_ps(c[k], _mm256_loadu_ps(add_row + o + 8 * k)));
     } else if (sub_row != nullptr) {
-      for (int k = 0; k < 8; ++k)
-        _mm256_storeu_ps(qa + 8 * k, _mm256_sub_ps(c[k], _mm256_loadu_ps(sub_row + o + 8 * k)));
+      for (int k = 0; k < 8; ++k) _mm256_storeu_ps(qa + 8 * k, _mm256_sub_ps(c[k], _mm256_loadu_ps(sub_row + o + 8 * k)));
     }
     transpose8(c);  // du x, y, z, dv x, y, z and the two counts of the eight pixels
     const __m256 ax = c[0], ay = c[1], az = c[2], bx = c[3], by = c[4], bz = c[5], cu = c[6], cv = c[7];
     const __m256 nx = _mm256_sub_ps(_mm256_mul_ps(ay, bz), _mm256_mul_ps(az, by));
     const __m256 ny = _mm256_sub_ps(_mm256_mul_ps(az, bx), _mm256_mul_ps(ax, bz));
     const __m256 nz = _mm256_sub_ps(_mm256_mul_ps(ax, by), _mm256_mul_ps(ay, bx));
-    const __m256 len = _mm256_sqrt_ps(
-        _mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_add_ps(_mm256_mul_ps(ny, ny), _mm256_mul_ps(nz, nz))));
+    const __m256 len =
+        _mm256_sqrt_ps(_mm256_add_ps(_mm256_mul_ps(nx, nx), _mm256_add_ps(_mm256_mul_ps(ny, ny), _mm256_mul_ps(nz, nz))));
     __m256 px, py, pz;
     load_xyz8(points_xyz + 3 * static_cast<std::size_t>(u), px, py, pz);
     const __m256 finite = _mm256_cmp_ps(_mm256_sub_ps(pz, pz), zero, _CMP_EQ_OQ);
-    const __m256 valid =
-        _mm256_and_ps(_mm256_and_ps(finite, _mm256_cmp_ps(len, tiny, _CMP_GT_OS)),
-                      _mm256_and_ps(_mm256_cmp_ps(cu, minc, _CMP_NLT_US), _mm256_cmp_ps(cv, minc, _CMP_NLT_US)));
+    const __m256 valid = _mm256_and_ps(_mm256_and_ps(finite, _mm256_cmp_ps(len, tiny, _CMP_GT_OS)),
+                                       _mm256_and_ps(_mm256_cmp_ps(cu, minc, _CMP_NLT_US), _mm256_cmp_ps(cv, minc, _CMP_NLT_US)));
     __m256 ux = _mm256_div_ps(nx, len), uy = _mm256_div_ps(ny, len), uz = _mm256_div_ps(nz, len);
-    const __m256 dot =
-        _mm256_add_ps(_mm256_mul_ps(ux, px), _mm256_add_ps(_mm256_mul_ps(uy, py), _mm256_mul_ps(uz, pz)));
+    const __m256 dot = _mm256_add_ps(_mm256_mul_ps(ux, px), _mm256_add_ps(_mm256_mul_ps(uy, py), _mm256_mul_ps(uz, pz)));
     const __m256 flip = _mm256_and_ps(_mm256_cmp_ps(dot, zero, _CMP_GT_OS), sign);
     ux = _mm256_xor_ps(ux, flip);
     uy = _mm256_xor_ps(uy, flip);
@@ -349,11 +341,11 @@ BINPICK_AVX2 int bin_row(const float* r0, const float* r1, const float* n0, cons
       nn = _mm256_add_ps(nn, _mm256_and_ps(has, one));
     }
     const __m256 some = _mm256_cmp_ps(n, zero, _CMP_GT_OS);
-    store_xyz8(or_nan(some, _mm256_div_ps(s[0], n)), or_nan(some, _mm256_div_ps(s[1], n)),
-               or_nan(some, _mm256_div_ps(s[2], n)), points_xyz + 3 * static_cast<std::size_t>(c));
+    store_xyz8(or_nan(some, _mm256_div_ps(s[0], n)), or_nan(some, _mm256_div_ps(s[1], n)), or_nan(some, _mm256_div_ps(s[2], n)),
+               points_xyz + 3 * static_cast<std::size_t>(c));
     // Eigen's norm() of a 3-vector: x² + (y² + z²).
-    const __m256 len = _mm256_sqrt_ps(_mm256_add_ps(
-        _mm256_mul_ps(ns[0], ns[0]), _mm256_add_ps(_mm256_mul_ps(ns[1], ns[1]), _mm256_mul_ps(ns[2], ns[2]))));
+    const __m256 len = _mm256_sqrt_ps(
+        _mm256_add_ps(_mm256_mul_ps(ns[0], ns[0]), _mm256_add_ps(_mm256_mul_ps(ns[1], ns[1]), _mm256_mul_ps(ns[2], ns[2]))));
     const __m256 keep =
         _mm256_and_ps(_mm256_cmp_ps(nn, zero, _CMP_GT_OS), _mm256_cmp_ps(len, _mm256_mul_ps(agree, nn), _CMP_GT_OS));
     store_xyz8(or_nan(keep, _mm256_div_ps(ns[0], len)), or_nan(keep, _mm256_div_ps(ns[1], len)),

@@ -64,7 +64,7 @@ int normals_row(float* a, const float* sub_row, const float* add_row, const floa
 /// One row of 2×2 cells from two rows of points and their normals (x, y, z triples), `cells`
 /// cells from cell 0 eight at a time: the cell's point and normal as compute_binned_normals()
 /// defines them. Returns the first cell not done.
-int bin_row(const float* r0, const float* r1, const float* n0, const float* n1, int cells, float ifx,
-            float* points_xyz, float* normals_xyz);
+int bin_row(const float* r0, const float* r1, const float* n0, const float* n1, int cells, float ifx, float* points_xyz,
+            float* normals_xyz);
 
 }  // namespace binpick::recognition::detail::avx2

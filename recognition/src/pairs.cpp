@@ -18,9 +18,11 @@ struct Direction {
 std::vector<Direction> usable_directions(const ObjectModel& model) {
   std::vector<Direction> out;
   for (std::size_t i = 0; i < model.planes.size(); ++i)
-    if (!model.planes[i].ignore) out.push_back({{FeatureType::kPlane, static_cast<int>(i)}, model.planes[i].normal_O.normalized()});
+    if (!model.planes[i].ignore)
+      out.push_back({{FeatureType::kPlane, static_cast<int>(i)}, model.planes[i].normal_O.normalized()});
   for (std::size_t i = 0; i < model.cylinders.size(); ++i)
-    if (!model.cylinders[i].ignore) out.push_back({{FeatureType::kCylinder, static_cast<int>(i)}, model.cylinders[i].axis_O.normalized()});
+    if (!model.cylinders[i].ignore)
+      out.push_back({{FeatureType::kCylinder, static_cast<int>(i)}, model.cylinders[i].axis_O.normalized()});
   return out;
 }
 
@@ -40,8 +42,8 @@ std::vector<FeaturePair> make_feature_pairs(const ObjectModel& model) {
 
 int usable_feature_count(const ObjectModel& model) { return static_cast<int>(usable_directions(model).size()); }
 
-Eigen::Matrix3d rotation_from_directions(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
-                                         const Eigen::Vector3d& a_C, const Eigen::Vector3d& b_C) {
+Eigen::Matrix3d rotation_from_directions(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, const Eigen::Vector3d& a_C,
+                                         const Eigen::Vector3d& b_C) {
   // Symmetric triad: bisector, difference and their normal, so neither direction is privileged.
   auto frame = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
     Eigen::Matrix3d F;

@@ -36,8 +36,8 @@ Eigen::Matrix3d rotation_for_vote(const Eigen::Matrix3d& R_peak, const Vote& v, 
   return model.symmetries.empty() ? R_peak : Eigen::Matrix3d(R_peak * model.symmetries[s].transpose());
 }
 
-std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& votes, const ObjectModel& model,
-                             int model_index, const RecognitionParams& params) {
+std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& votes, const ObjectModel& model, int model_index,
+                             const RecognitionParams& params) {
   struct Candidate {
     std::int64_t key;
     int sum;
@@ -76,9 +76,8 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
       });
       if (is_max && s >= params.low_threshold) sums.push_back({k, s});
     }
-    std::sort(sums.begin(), sums.end(), [](const Candidate& a, const Candidate& b) {
-      return a.sum != b.sum ? a.sum > b.sum : a.key < b.key;
-    });
+    std::sort(sums.begin(), sums.end(),
+              [](const Candidate& a, const Candidate& b) { return a.sum != b.sum ? a.sum > b.sum : a.key < b.key; });
     const std::size_t before = peaks.size();
     for (const auto& cand : sums) {
       const auto c = hough.cell(cand.key);
@@ -123,8 +122,7 @@ std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& v
       peak.model = model_index;
       for_neighbours(c, 2, [&](const std::array<int, 3>& q) {
         for (int i : hough.votes_in(q))
-          if (!claimed[i] && within_radius.at_most(seed, votes[i].R_CO_folded, model.symmetries))
-            peak.votes.push_back(i);
+          if (!claimed[i] && within_radius.at_most(seed, votes[i].R_CO_folded, model.symmetries)) peak.votes.push_back(i);
       });
       if (peak.height() < params.low_threshold) continue;
       std::sort(peak.votes.begin(), peak.votes.end());

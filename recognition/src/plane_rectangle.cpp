@@ -18,9 +18,8 @@ double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Ve
 Rect2 min_area_rectangle(std::vector<Eigen::Vector2d>& pts) {
   Rect2 best;
   if (pts.empty()) return best;
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y();
-  });
+  std::sort(pts.begin(), pts.end(),
+            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() != b.x() ? a.x() < b.x() : a.y() < b.y(); });
   std::vector<Eigen::Vector2d> hull(2 * pts.size());
   std::size_t k = 0;
   for (const auto& p : pts) {
@@ -52,8 +51,10 @@ Rect2 min_area_rectangle(std::vector<Eigen::Vector2d>& pts) {
     double amin = std::numeric_limits<double>::infinity(), amax = -amin, bmin = amin, bmax = -amin;
     for (const auto& p : hull) {
       const double pa = p.dot(a), pb = p.dot(b);
-      amin = std::min(amin, pa); amax = std::max(amax, pa);
-      bmin = std::min(bmin, pb); bmax = std::max(bmax, pb);
+      amin = std::min(amin, pa);
+      amax = std::max(amax, pa);
+      bmin = std::min(bmin, pb);
+      bmax = std::max(bmax, pb);
     }
     const double area = (amax - amin) * (bmax - bmin);
     if (area < best_area) {

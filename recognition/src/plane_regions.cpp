@@ -32,9 +32,7 @@ struct Region {
 
 // Distance tolerance of a region of the given plane-fit RMS: a few sigmas of its own noise, so the
 // boundary of a steep face does not swallow the neighbouring face's first pixels.
-double region_tolerance(double rms, double dist_tol) {
-  return std::clamp(4.0 * rms, 0.1 * dist_tol, dist_tol);
-}
+double region_tolerance(double rms, double dist_tol) { return std::clamp(4.0 * rms, 0.1 * dist_tol, dist_tol); }
 
 struct Seed {
   double mse = 0.0;
@@ -55,8 +53,7 @@ void plane_basis(const Eigen::Vector3d& n, Eigen::Vector3d& e1, Eigen::Vector3d&
 // curvature exceeds kMaxPlaneCurvature and the quadratic terms are significant (F-test), so range
 // noise on a small flat patch is not mistaken for curvature. Points, not normals, are used: the
 // box-smoothed normals flatten out near occluding contours and bend near creases.
-bool is_curved(const Cloud& cloud, const int* px, int count, const Eigen::Vector3d& n, double d,
-               const Eigen::Vector3d& c) {
+bool is_curved(const Cloud& cloud, const int* px, int count, const Eigen::Vector3d& n, double d, const Eigen::Vector3d& c) {
   if (count < 12) return false;
   // A few thousand points decide the test as well as all of a floor's 300k.
   const int stride = std::max(1, count / kCurvatureSamples);
@@ -131,8 +128,10 @@ bool fit_plane(const Moments& m, Eigen::Vector3d& normal, double& offset, Eigen:
   if (m.n < 3.0) return false;
   centroid = m.centroid();
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
-  if (closed_form) es.computeDirect(m.covariance());
-  else es.compute(m.covariance());
+  if (closed_form)
+    es.computeDirect(m.covariance());
+  else
+    es.compute(m.covariance());
   if (es.info() != Eigen::Success) return false;
   if (!(es.eigenvalues()(1) > 1e-12)) return false;  // a line or a point: no unique plane
   normal = es.eigenvectors().col(0);
@@ -177,8 +176,10 @@ void measure_planes(std::vector<ScenePlane>& planes, const std::vector<int>& lab
       plane.area += plane.offset * plane.offset * ifxy * s;
       plane.pixel_count += end - u;
       auto& rr = rows[id];
-      if (rr.empty() || rr.back()[0] != v) rr.push_back({v, u, end - 1});
-      else rr.back()[2] = end - 1;
+      if (rr.empty() || rr.back()[0] != v)
+        rr.push_back({v, u, end - 1});
+      else
+        rr.back()[2] = end - 1;
       u = end;
     }
   }
@@ -216,9 +217,8 @@ void measure_planes(std::vector<ScenePlane>& planes, const std::vector<int>& lab
   }
 }
 
-std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& K,
-                                       const RecognitionParams& params, int normal_half_window,
-                                       std::vector<int>& label, int block) {
+std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsics& K, const RecognitionParams& params,
+                                       int normal_half_window, std::vector<int>& label, int block) {
   const int W = cloud.width, H = cloud.height;
   const int N = W * H;
   label.assign(static_cast<std::size_t>(N), kFree);
@@ -259,9 +259,8 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
   }
   for (const Seed& s : blocks)
     if (s.mse <= max_block_mse) seeds.push_back(s);
-  std::sort(seeds.begin(), seeds.end(), [](const Seed& a, const Seed& b) {
-    return a.mse != b.mse ? a.mse < b.mse : a.block < b.block;
-  });
+  std::sort(seeds.begin(), seeds.end(),
+            [](const Seed& a, const Seed& b) { return a.mse != b.mse ? a.mse < b.mse : a.block < b.block; });
 
   // 2. Region growing. `order` holds every region's pixels, one contiguous run per region.
   // `growable` (free and with a normal) is the first test on every neighbour, most of which are
@@ -341,8 +340,7 @@ std::vector<ScenePlane> extract_planes(const Cloud& cloud, const CameraIntrinsic
     double mse = 0.0;
     const bool fitted = count >= params.min_region_pixels && fit_plane(r.m, r.n, r.d, c, mse);
     int release = kFree;
-    if (fitted && is_curved(cloud, order.data() + start, count, r.n, r.d, c))
-      release = kCurved;
+    if (fitted && is_curved(cloud, order.data() + start, count, r.n, r.d, c)) release = kCurved;
     if (!fitted || release == kCurved) {
       for (std::size_t k = start; k < order.size(); ++k) {
         label[order[k]] = release;

@@ -54,8 +54,8 @@ bool bound_plane(const ScenePlane& sp, const PlanarFeature& mp, const Eigen::Mat
   return true;
 }
 
-bool bound_cylinder(const SceneCylinder& sc, const CylindricalFeature& mc, const Eigen::Matrix3d& R,
-                    const Eigen::Vector3d& p0, const Eigen::Vector3d& d, double slack, double& lo, double& hi) {
+bool bound_cylinder(const SceneCylinder& sc, const CylindricalFeature& mc, const Eigen::Matrix3d& R, const Eigen::Vector3d& p0,
+                    const Eigen::Vector3d& d, double slack, double& lo, double& hi) {
   const Eigen::Vector3d axis = R * mc.axis_O.normalized();
   const double room = std::max(0.0, mc.half_length - sc.half_length) + slack;
   return clip((sc.center_C - R * mc.center_O - p0).dot(axis), d.dot(axis), room, lo, hi);
@@ -157,23 +157,23 @@ Eigen::Vector3d solve_translation(const std::vector<const VoteLine*>& lines, con
   return AtA.ldlt().solve(Atb);
 }
 
-std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vector<Vote>& votes,
-                                               const ObjectModel& model, const SceneFeatures& scene,
-                                               double radius, double slack) {
+std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vector<Vote>& votes, const ObjectModel& model,
+                                               const SceneFeatures& scene, double radius, double slack) {
   std::vector<VoteLine> lines;
   int invalid = 0;
   for (int vi : peak.votes) {
     VoteLine l = vote_line(votes[vi], vi, rotation_for_vote(peak.R_CO, votes[vi], model), model, scene, slack);
-    if (l.valid) lines.push_back(std::move(l));
-    else ++invalid;
+    if (l.valid)
+      lines.push_back(std::move(l));
+    else
+      ++invalid;
   }
   struct Candidate {
     Eigen::Vector3d p;
     int kind;  // 2: from two crossing lines or a point, 1: a line's midpoint
   };
   std::vector<Candidate> cands;
-  for (const auto& l : lines)
-    cands.push_back({l.point_C + 0.5 * (l.s_min + l.s_max) * l.direction_C, l.is_point() ? 2 : 1});
+  for (const auto& l : lines) cands.push_back({l.point_C + 0.5 * (l.s_min + l.s_max) * l.direction_C, l.is_point() ? 2 : 1});
   for (std::size_t i = 0; i < lines.size(); ++i)
     for (std::size_t j = i + 1; j < lines.size(); ++j) {
       const VoteLine& a = lines[i];
@@ -272,7 +272,8 @@ std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vect
       }
       double mid = 0.0;
       if (n_par > 0) {
-        if (lo <= hi) mid = 0.5 * (lo + hi);
+        if (lo <= hi)
+          mid = 0.5 * (lo + hi);
         else {
           mid = mid_sum / n_par;
           lo = hi = mid;

@@ -24,8 +24,7 @@ std::vector<Eigen::Vector3d> representative_positions(const PositionCluster& clu
   }
   const double mid = 0.5 * (cluster.s_min + cluster.s_max);
   std::vector<Eigen::Vector3d> out;
-  for (int i = 0; i < n; ++i)
-    out.push_back(cluster.t_CO + (mid + (i - 0.5 * (n - 1)) * step) * cluster.free_direction_C);
+  for (int i = 0; i < n; ++i) out.push_back(cluster.t_CO + (mid + (i - 0.5 * (n - 1)) * step) * cluster.free_direction_C);
   return out;
 }
 

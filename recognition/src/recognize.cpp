@@ -33,21 +33,25 @@ namespace binpick::recognition {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-}
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 void validate(const RecognitionParams& p) {
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  require_input(in(p.pair_angle_tol, 1e-4, 0.8), "recognition.pair_angle_tol: expected (0, 0.8] rad, got " + std::to_string(p.pair_angle_tol));
-  require_input(in(p.size_tolerance, 1.0, 100.0), "recognition.size_tolerance: expected >= 1, got " + std::to_string(p.size_tolerance));
-  require_input(in(p.max_pair_distance, 0.0, 1e3), "recognition.max_pair_distance: expected >= 0 m, got " + std::to_string(p.max_pair_distance));
+  require_input(in(p.pair_angle_tol, 1e-4, 0.8),
+                "recognition.pair_angle_tol: expected (0, 0.8] rad, got " + std::to_string(p.pair_angle_tol));
+  require_input(in(p.size_tolerance, 1.0, 100.0),
+                "recognition.size_tolerance: expected >= 1, got " + std::to_string(p.size_tolerance));
+  require_input(in(p.max_pair_distance, 0.0, 1e3),
+                "recognition.max_pair_distance: expected >= 0 m, got " + std::to_string(p.max_pair_distance));
   require_input(p.high_threshold >= 1, "recognition.high_threshold: expected >= 1, got " + std::to_string(p.high_threshold));
   require_input(p.low_threshold >= 1 && p.low_threshold <= p.high_threshold,
                 "recognition.low_threshold: expected 1..high_threshold, got " + std::to_string(p.low_threshold));
-  require_input(in(p.cluster_radius, 1e-5, 10.0), "recognition.cluster_radius: expected > 0 m, got " + std::to_string(p.cluster_radius));
-  require_input(in(p.possible_interval, 1e-5, 10.0), "recognition.possible_interval: expected > 0 m, got " + std::to_string(p.possible_interval));
-  require_input(in(p.conflict_tolerance, 1e-5, 10.0), "recognition.conflict_tolerance: expected > 0 m, got " + std::to_string(p.conflict_tolerance));
+  require_input(in(p.cluster_radius, 1e-5, 10.0),
+                "recognition.cluster_radius: expected > 0 m, got " + std::to_string(p.cluster_radius));
+  require_input(in(p.possible_interval, 1e-5, 10.0),
+                "recognition.possible_interval: expected > 0 m, got " + std::to_string(p.possible_interval));
+  require_input(in(p.conflict_tolerance, 1e-5, 10.0),
+                "recognition.conflict_tolerance: expected > 0 m, got " + std::to_string(p.conflict_tolerance));
 }
 
 struct Explanation {
@@ -61,12 +65,12 @@ struct Hypothesis {
   int peak_votes = 0;
   int support = 0;
   Explanation explained;
-  double score = 0.0;  // depth samples the image confirms minus weighted contradictions (0 without an image)
-  double rival_score = 0.0;  // twin_score() at verification: what decides between rival poses of one object
-  std::vector<SceneRef> features;  // distinct scene features of the supporting votes
+  double score = 0.0;                      // depth samples the image confirms minus weighted contradictions (0 without an image)
+  double rival_score = 0.0;                // twin_score() at verification: what decides between rival poses of one object
+  std::vector<SceneRef> features;          // distinct scene features of the supporting votes
   std::vector<Eigen::Vector3d> positions;  // possible objects: representatives (t of X_CO)
-  bool low = false;  // from a low peak: a detection only when the image confirms it strictly
-  int face_plane = -1;  // posed from this one whole scene plane (face_poses), else -1
+  bool low = false;                        // from a low peak: a detection only when the image confirms it strictly
+  int face_plane = -1;                     // posed from this one whole scene plane (face_poses), else -1
 };
 
 std::vector<SceneRef> features_of(const std::vector<int>& vote_ids, const std::vector<Vote>& votes) {
@@ -118,7 +122,8 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
       if (mp.ignore || n_C[f].dot(n_s) < cos_tol) continue;
       if (std::abs(mp.normal_O.dot(c_O) - mp.offset) > p.conflict_tolerance) continue;
       const Eigen::Vector3d q = c_O - mp.rect_center_O;
-      if (std::abs(q.dot(mp.rect_axis_u_O)) > mp.rect_half_u + slack || std::abs(q.dot(mp.rect_axis_v_O)) > mp.rect_half_v + slack)
+      if (std::abs(q.dot(mp.rect_axis_u_O)) > mp.rect_half_u + slack ||
+          std::abs(q.dot(mp.rect_axis_v_O)) > mp.rect_half_v + slack)
         continue;
       ++e.planes;
       seen_per_face[f] = std::min(mp.area, seen_per_face[f] + sp.area);
@@ -132,17 +137,17 @@ Explanation explain(const ObjectModel& model, const SceneFeatures& scene, const 
 }
 
 // Depth verification (beyond the paper). Measured on rendered heaps and the paper's layout.
-constexpr double kSampleSpacing = 0.004;       // m between surface samples
-constexpr double kCoarseSpacing = 0.008;       // m, for placing along lines and gating
-constexpr double kInlierTolerance = 0.004;     // m: a sample the image confirms
-constexpr double kSeeThroughMargin = 0.005;    // m: measured farther than the model by more than this
-constexpr double kMaxSeeThrough = 0.05;        // fraction of measured samples
+constexpr double kSampleSpacing = 0.004;     // m between surface samples
+constexpr double kCoarseSpacing = 0.008;     // m, for placing along lines and gating
+constexpr double kInlierTolerance = 0.004;   // m: a sample the image confirms
+constexpr double kSeeThroughMargin = 0.005;  // m: measured farther than the model by more than this
+constexpr double kMaxSeeThrough = 0.05;      // fraction of measured samples
 constexpr int kMinVerifySamples = 20;
 constexpr double kMaxPossibleSeeThrough = 0.5;  // possible objects: only clearly contradicted positions go
 // Of the samples facing the camera: explains enough of its surface (0.35 left partly covered
 // castings on light-section heaps just short; 0.3 measured over 20 seeds keeps precision).
 constexpr double kMinInlierFraction = 0.3;
-constexpr double kMinFreeInlierFraction = 0.5; // of a hypothesis' confirmed pixels not taken by a stronger one
+constexpr double kMinFreeInlierFraction = 0.5;  // of a hypothesis' confirmed pixels not taken by a stronger one
 constexpr int kMinInliers = 10;
 // Low peaks tried as detections (measured on 20-seed heaps: 3 votes, these bounds keep precision).
 constexpr int kMinVerifiedLowPeak = 3;
@@ -150,8 +155,8 @@ constexpr double kMaxLowSeeThrough = 0.03;
 constexpr double kMinLowInlierFraction = 0.35;
 constexpr double kMinLowMeasuredInliers = 0.6;  // of the measured samples, when shadows hide many
 constexpr double kMinLowFacingInliers = 0.2;
-constexpr double kFaceNudge = 0.001;            // m: fine shifts of a face pose at verification (then halved)
-constexpr double kMaxFaceNudgeThrough = 2.0;    // of the see-through bound: only near misses are settled
+constexpr double kFaceNudge = 0.001;          // m: fine shifts of a face pose at verification (then halved)
+constexpr double kMaxFaceNudgeThrough = 2.0;  // of the see-through bound: only near misses are settled
 // A single face seen whole: each rectangle side at least this of the model's. Faces seen whole
 // measure 0.97-1.0 a side on the §7 layout; at 0.8 and 0.85 a smaller face also passed for a larger
 // one of like shape (the block's two ends and its two long sides differ by 10-20 % a side), and such
@@ -166,12 +171,12 @@ constexpr double kFaceShift = 0.002;        // m: shifts in the face's plane tri
 constexpr double kSamePoseDistance = 1e-6;  // m and rad: two poses equal up to rounding
 constexpr double kSamePoseAngle = 1e-6;
 constexpr double kTwinMargin = 5.0;  // coarse depth score a half-turned twin must gain to replace a pose
-constexpr double kLineStep = 0.006;            // m between positions tried along a free line
+constexpr double kLineStep = 0.006;  // m between positions tried along a free line
 constexpr int kMaxLineSteps = 24;
-constexpr int kClaimCell = 5;                  // px: about the sample spacing at the working distance
-constexpr double kRivalOverlap = 0.5;          // of the smaller pose's confirmed cells, shared with a rival
+constexpr int kClaimCell = 5;          // px: about the sample spacing at the working distance
+constexpr double kRivalOverlap = 0.5;  // of the smaller pose's confirmed cells, shared with a rival
 
-constexpr double kReferenceSpacing = 0.0015;  // m: dense samples the near-symmetry test compares against
+constexpr double kReferenceSpacing = 0.0015;   // m: dense samples the near-symmetry test compares against
 constexpr double kSymmetryTolerance = 0.0025;  // m: a flipped sample this close to the surface is unchanged
 constexpr double kMinNearSymmetry = 0.6;       // fraction of the surface a half turn must keep
 constexpr double kThroughWeight = 3.0;         // a contradicted sample outweighs a confirmed one
@@ -185,9 +190,7 @@ double twin_score(const DepthSupport& s) { return depth_score(s) - kHiddenWeight
 Eigen::Vector3d box_centre(const ObjectModel& m, const Pose& X_CO) { return X_CO * m.boundary_box.X_AB.translation(); }
 double min_half_extent(const ObjectModel& m) { return m.boundary_box.half_extents.minCoeff(); }
 
-double model_diameter(const ObjectModel& m) {
-  return m.diameter > 0.0 ? m.diameter : 2.0 * m.boundary_box.half_extents.norm();
-}
+double model_diameter(const ObjectModel& m) { return m.diameter > 0.0 ? m.diameter : 2.0 * m.boundary_box.half_extents.norm(); }
 
 // Model-only data for verification, the same every frame: computed once per model content and
 // kept per thread (no locks; the closed loop recognizes the same models thousands of times).
@@ -233,11 +236,14 @@ struct ModelKey {
   std::uint64_t hash = 0;
 
   ModelKey(const ObjectModel& m, std::uint64_t h)
-      : vertices(m.mesh.vertices), triangles(m.mesh.triangles), X_OB(m.boundary_box.X_AB.matrix()),
-        half_extents(m.boundary_box.half_extents), hash(h) {}
+      : vertices(m.mesh.vertices),
+        triangles(m.mesh.triangles),
+        X_OB(m.boundary_box.X_AB.matrix()),
+        half_extents(m.boundary_box.half_extents),
+        hash(h) {}
   bool matches(const ObjectModel& m, std::uint64_t h) const {
-    return hash == h && vertices == m.mesh.vertices && triangles == m.mesh.triangles &&
-           X_OB == m.boundary_box.X_AB.matrix() && half_extents == m.boundary_box.half_extents;
+    return hash == h && vertices == m.mesh.vertices && triangles == m.mesh.triangles && X_OB == m.boundary_box.X_AB.matrix() &&
+           half_extents == m.boundary_box.half_extents;
   }
 };
 
@@ -282,13 +288,13 @@ void set_model_cache_enabled(bool enabled) {
 
 std::size_t model_cache_entries() { return model_cache().entries.size(); }
 
-RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
-                                     const Camera& camera, const RecognitionParams& params) {
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features, const Camera& camera,
+                                     const RecognitionParams& params) {
   return recognize_features(models, features, camera, params, nullptr);
 }
 
-RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
-                                     const Camera& camera, const RecognitionParams& params, const DepthImage* depth) {
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features, const Camera& camera,
+                                     const RecognitionParams& params, const DepthImage* depth) {
   RecognitionResult result = detail::recognize_without_features(models, features, camera, params, depth);
   result.features = features;
   return result;
@@ -322,15 +328,17 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
   auto support_of = [&](const Hypothesis& h) -> const DepthSupport& {
     const PoseKey key(h.model, h.X_CO);
     if (const auto it = fine_memo.find(key); it != fine_memo.end()) return it->second;
-    return fine_memo.emplace(key, depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
-                                                kSeeThroughMargin, true))
+    return fine_memo
+        .emplace(key, depth_support(model_data[h.model]->fine, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
+                                    kSeeThroughMargin, true))
         .first->second;
   };
   auto coarse_support = [&](const Hypothesis& h) -> const DepthSupport& {
     const PoseKey key(h.model, h.X_CO);
     if (const auto it = coarse_memo.find(key); it != coarse_memo.end()) return it->second;
     return coarse_memo
-        .emplace(key, depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin))
+        .emplace(key, depth_support(model_data[h.model]->coarse, h.X_CO, *depth, camera.intrinsics, kInlierTolerance,
+                                    kSeeThroughMargin))
         .first->second;
   };
   // Clearly contradicted hypotheses are dropped before refinement and fine verification.
@@ -416,7 +424,8 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     return best;
   };
   // `start` is the coarse score of h as it comes: find_face_turn() returned it, on the same samples.
-  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double start) -> double {  // fine score
+  auto settle_face = [&](Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples,
+                         double start) -> double {  // fine score
     Hypothesis probe = h;
     DepthSupport best_s;
     bool moved = false;
@@ -490,14 +499,16 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     std::set<std::int64_t> high_cells;
     for (const auto& p : peaks) {
       ++st.peaks;
-      if (p.high) ++st.high_peaks;
-      else ++st.low_peaks;
+      if (p.high)
+        ++st.high_peaks;
+      else
+        ++st.low_peaks;
       if (p.high)
         for (int v : p.votes) high_cells.insert(hough.key(hough.cell_of(votes[v].R_CO_folded)));
     }
     for (const auto& [k, ids] : hough.cells())
-      result.hough.push_back({static_cast<int>(mi), hough.cell_center(hough.cell(k)), static_cast<int>(ids.size()),
-                              high_cells.count(k) > 0});
+      result.hough.push_back(
+          {static_cast<int>(mi), hough.cell_center(hough.cell(k)), static_cast<int>(ids.size()), high_cells.count(k) > 0});
 
     for (const auto& peak : peaks) {
       t0 = Clock::now();
@@ -679,10 +690,12 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
   if (use_depth)
     for (auto& h : detected)
       for (const auto& f : model_data[h.model]->flips) {
-        const double own = distinct_score(f, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight);
+        const double own =
+            distinct_score(f, h.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight);
         Hypothesis twin = h;
         twin.X_CO = h.X_CO * f.S_O;
-        if (distinct_score(f, twin.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight) <= own) continue;
+        if (distinct_score(f, twin.X_CO, *depth, camera.intrinsics, kInlierTolerance, kSeeThroughMargin, kThroughWeight) <= own)
+          continue;
         // The whole surface must not speak against the twin (the distinct parts may be few).
         if (twin_score(support_of(twin)) < twin_score(support_of(h))) continue;
         twin.explained = explain(models[h.model], features, twin.X_CO, params, slack);
@@ -763,8 +776,8 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
       const double min_inliers = h.low ? kMinLowInlierFraction : kMinInlierFraction;
       // A low hypothesis explains enough of its facing surface, or, where the sensor's shadows
       // leave much of it unmeasured, most of what was measured.
-      const bool weak = h.low ? !(s.inliers >= min_inliers * s.facing ||
-                                  (s.inliers >= kMinLowMeasuredInliers * s.measured && s.inliers >= kMinLowFacingInliers * s.facing))
+      const bool weak = h.low ? !(s.inliers >= min_inliers * s.facing || (s.inliers >= kMinLowMeasuredInliers * s.measured &&
+                                                                          s.inliers >= kMinLowFacingInliers * s.facing))
                               : s.inliers < min_inliers * s.facing;
       // Fewer confirmed samples than any detection must hold free (below) is no object either: a
       // pose wholly outside the image, facing none, passed the fractions above with 0 of 0.
@@ -902,9 +915,7 @@ RecognitionResult detail::recognize_without_features(const std::vector<ObjectMod
     const ObjectModel& model = models[h.model];
     bool duplicate = false;
     for (const auto& a : accepted) {
-      if (a.model != h.model ||
-          !same_turn.below(a.X_CO.linear(), h.X_CO.linear(), model.symmetries))
-        continue;
+      if (a.model != h.model || !same_turn.below(a.X_CO.linear(), h.X_CO.linear(), model.symmetries)) continue;
       for (const auto& p : h.positions)
         if ((p - a.X_CO.translation()).norm() < 0.25 * model_diameter(model)) duplicate = true;
     }

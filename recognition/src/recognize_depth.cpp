@@ -17,8 +17,8 @@ RecognitionResult recognize(const std::vector<ObjectModel>& models, const DepthI
   require_input(depth.width == camera.intrinsics.width && depth.height == camera.intrinsics.height &&
                     depth.depth.size() == static_cast<std::size_t>(depth.width) * depth.height,
                 "depth image: expected " + std::to_string(camera.intrinsics.width) + "x" +
-                    std::to_string(camera.intrinsics.height) + " (the camera's size), got " +
-                    std::to_string(depth.width) + "x" + std::to_string(depth.height));
+                    std::to_string(camera.intrinsics.height) + " (the camera's size), got " + std::to_string(depth.width) + "x" +
+                    std::to_string(depth.height));
   const auto t0 = std::chrono::steady_clock::now();
   SceneFeatures features = extract_features(depth, camera.intrinsics, params);
   const double features_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

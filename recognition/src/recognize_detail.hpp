@@ -8,7 +8,6 @@ namespace binpick::recognition::detail {
 
 /// recognize_features() with result.features left empty.
 RecognitionResult recognize_without_features(const std::vector<ObjectModel>& models, const SceneFeatures& features,
-                                             const Camera& camera, const RecognitionParams& params,
-                                             const DepthImage* depth);
+                                             const Camera& camera, const RecognitionParams& params, const DepthImage* depth);
 
 }  // namespace binpick::recognition::detail

@@ -11,8 +11,8 @@
 
 namespace binpick::recognition {
 
-Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO,
-                 const RecognitionParams& params, int* matched) {
+Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO, const RecognitionParams& params,
+                 int* matched) {
   Pose X = X_CO;
   int count = 0;
   const double cos_tol = std::cos(params.pair_angle_tol);
@@ -94,8 +94,8 @@ Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pos
   return X;
 }
 
-double see_through_fraction(const ObjectModel& model, const Pose& X_CO, const DepthImage& depth,
-                            const CameraIntrinsics& K, double margin, int* samples) {
+double see_through_fraction(const ObjectModel& model, const Pose& X_CO, const DepthImage& depth, const CameraIntrinsics& K,
+                            double margin, int* samples) {
   int compared = 0, through = 0;
   const auto& mesh = model.mesh;
   // Barycentric sample pattern: centroid and points towards each corner.

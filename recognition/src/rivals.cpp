@@ -25,8 +25,10 @@ std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::
           static_cast<double>(shared.size()) < params.min_overlap * smaller)
         continue;
       if (symmetric_rotation_angle(a.R_CO, b.R_CO, models[a.model].symmetries) < params.min_angle) continue;
-      if (a.single_face && a.score + params.margin < b.score) beaten[i] = 1;
-      else if (b.single_face && b.score + params.margin < a.score) beaten[j] = 1;
+      if (a.single_face && a.score + params.margin < b.score)
+        beaten[i] = 1;
+      else if (b.single_face && b.score + params.margin < a.score)
+        beaten[j] = 1;
     }
   return beaten;
 }

@@ -11,8 +11,8 @@
 
 namespace binpick::recognition {
 
-SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, const Eigen::Vector3d& centre_C,
-                                  double max_turn, double max_shift) {
+SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, const Eigen::Vector3d& centre_C, double max_turn,
+                                  double max_shift) {
   SurfaceSamples out;
   out.spacing = all.spacing;
   const Eigen::Matrix3d R = X_CO.linear();

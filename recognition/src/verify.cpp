@@ -19,7 +19,8 @@ TriangleMesh box_mesh(const OrientedBox& box) {
   TriangleMesh m;
   const Eigen::Vector3d h = box.half_extents;
   for (int c = 0; c < 8; ++c)
-    m.vertices.push_back(box.X_AB * Eigen::Vector3d((c & 1 ? 1 : -1) * h.x(), (c & 2 ? 1 : -1) * h.y(), (c & 4 ? 1 : -1) * h.z()));
+    m.vertices.push_back(box.X_AB *
+                         Eigen::Vector3d((c & 1 ? 1 : -1) * h.x(), (c & 2 ? 1 : -1) * h.y(), (c & 4 ? 1 : -1) * h.z()));
   // Outward quads as two triangles each (vertex bit 0 = x, bit 1 = y, bit 2 = z).
   const int q[6][4] = {{0, 2, 6, 4}, {1, 5, 7, 3}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 6, 7, 5}};
   for (const auto& f : q) {
@@ -49,14 +50,16 @@ struct Projected {
 }  // namespace
 
 SurfaceSamples sample_surface(const ObjectModel& model, double spacing) {
-  require_input(std::isfinite(spacing) && spacing > 0.0, "surface sample spacing: expected > 0 m, got " + std::to_string(spacing));
+  require_input(std::isfinite(spacing) && spacing > 0.0,
+                "surface sample spacing: expected > 0 m, got " + std::to_string(spacing));
   const TriangleMesh mesh = model.mesh.empty() ? box_mesh(model.boundary_box) : model.mesh;
   SurfaceSamples s;
   s.spacing = spacing;
   const double per_area = 1.0 / (spacing * spacing);
   double total_area = 0.0;
   for (const auto& tri : mesh.triangles)
-    total_area += 0.5 * (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]).norm();
+    total_area +=
+        0.5 * (mesh.vertices[tri[1]] - mesh.vertices[tri[0]]).cross(mesh.vertices[tri[2]] - mesh.vertices[tri[0]]).norm();
   s.p_O.reserve(static_cast<std::size_t>(total_area * per_area) + 2);
   s.n_O.reserve(s.p_O.capacity());
   double carry = 0.0;  // error diffusion: small triangles still add up to their share
@@ -118,7 +121,7 @@ void group_samples(SurfaceSamples& s) {
   s.groups.clear();
   const std::size_t count = s.p_O.size();
   constexpr std::size_t kMaxGroup = 64;
-  constexpr double kMinCos = 0.969;  // about 0.25 rad
+  constexpr double kMinCos = 0.969;   // about 0.25 rad
   constexpr double kMaxReach = 0.04;  // m
   // |d| <= kMaxReach exactly when |d|^2 <= this (the largest double whose rounded root is at most
   // kMaxReach; the rounded root is monotonic): the same groups without a root per sample.
@@ -131,7 +134,9 @@ void group_samples(SurfaceSamples& s) {
   s.groups.reserve(count / 16 + 1);
   for (std::size_t b = 0; b < count;) {
     std::size_t e = b + 1;
-    while (e < count && e - b < kMaxGroup && s.n_O[e].dot(s.n_O[b]) >= kMinCos && (s.p_O[e] - s.p_O[b]).squaredNorm() <= kMaxReach2) ++e;
+    while (e < count && e - b < kMaxGroup && s.n_O[e].dot(s.n_O[b]) >= kMinCos &&
+           (s.p_O[e] - s.p_O[b]).squaredNorm() <= kMaxReach2)
+      ++e;
     SampleGroup g;
     g.begin = static_cast<std::uint32_t>(b);
     g.end = static_cast<std::uint32_t>(e);
@@ -167,8 +172,8 @@ void group_samples(SurfaceSamples& s) {
     }
 }
 
-DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, const DepthImage& depth,
-                           const CameraIntrinsics& K, double inlier_tol, double through_margin, bool keep_pixels) {
+DepthSupport depth_support(const SurfaceSamples& samples, const Pose& X_CO, const DepthImage& depth, const CameraIntrinsics& K,
+                           double inlier_tol, double through_margin, bool keep_pixels) {
   DepthSupport d;
   const Eigen::Matrix3d R = X_CO.linear();
   const Eigen::Vector3d t = X_CO.translation();

@@ -89,9 +89,12 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
     for (std::uint32_t i = begin; i < end; i += 4) {
       const __m256d valid = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(end - i), lane));
       const __m256d x = _mm256_loadu_pd(X + i), y = _mm256_loadu_pd(Y + i), z = _mm256_loadu_pd(Z + i);
-      const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
-      const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
-      const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_add_pd(_mm256_mul_pd(r21, y), _mm256_mul_pd(r22, z))), tz);
+      const __m256d px =
+          _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
+      const __m256d py =
+          _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
+      const __m256d pz =
+          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_add_pd(_mm256_mul_pd(r21, y), _mm256_mul_pd(r22, z))), tz);
       const __m256d na = _mm256_loadu_pd(NX + i), nb = _mm256_loadu_pd(NY + i), nc = _mm256_loadu_pd(NZ + i);
       const __m256d nx = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, na), _mm256_mul_pd(r01, nb)), _mm256_mul_pd(r02, nc));
       const __m256d ny = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, na), _mm256_mul_pd(r11, nb)), _mm256_mul_pd(r12, nc));
@@ -134,7 +137,8 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
     const __m256d dz = _mm256_sub_pd(zd, pz);
     const __m256d finite = _mm256_and_pd(valid, _mm256_cmp_pd(_mm256_andnot_pd(sign, zd), inf, _CMP_LT_OQ));
     const __m256d inlier = _mm256_and_pd(valid, _mm256_cmp_pd(_mm256_andnot_pd(sign, dz), tol, _CMP_LE_OQ));
-    const int through = _mm256_movemask_pd(_mm256_andnot_pd(inlier, _mm256_and_pd(finite, _mm256_cmp_pd(dz, margin, _CMP_GT_OQ))));
+    const int through =
+        _mm256_movemask_pd(_mm256_andnot_pd(inlier, _mm256_and_pd(finite, _mm256_cmp_pd(dz, margin, _CMP_GT_OQ))));
     const int in_mask = _mm256_movemask_pd(inlier);
     c.measured += __builtin_popcount(_mm256_movemask_pd(finite));
     const int n_in = __builtin_popcount(in_mask);
@@ -159,7 +163,7 @@ __attribute__((target("avx2"))) SupportCounts depth_support_avx2(const SupportKe
       for (int dv = 0; dv < 3; ++dv, row += depth.width) {
         const __m256d zr = _mm256_cvtps_pd(_mm_maskload_ps(row, three));
         nearer = _mm256_or_pd(nearer, _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, zr), inf, _CMP_LT_OQ),
-                                                     _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
+                                                    _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
       }
       // The masked fourth lane reads 0: finite and below any limit, so it is left out.
       c.through += (_mm256_movemask_pd(nearer) & 0x7) == 0;
@@ -184,13 +188,19 @@ __attribute__((target("avx2"))) void search_keep_avx2(const SearchKeepArgs& a) {
     for (std::size_t h = 0; h < 8; h += 4) {
       const std::size_t j = i + h;
       const __m256d x = _mm256_loadu_pd(X + j), y = _mm256_loadu_pd(Y + j), z = _mm256_loadu_pd(Z + j);
-      const __m256d px = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
-      const __m256d py = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
-      const __m256d pz = _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_mul_pd(r21, y)), _mm256_mul_pd(r22, z)), tz);
-      const __m256d dist = _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz)));
+      const __m256d px =
+          _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r00, x), _mm256_mul_pd(r01, y)), _mm256_mul_pd(r02, z)), tx);
+      const __m256d py =
+          _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, x), _mm256_mul_pd(r11, y)), _mm256_mul_pd(r12, z)), ty);
+      const __m256d pz =
+          _mm256_add_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r20, x), _mm256_mul_pd(r21, y)), _mm256_mul_pd(r22, z)), tz);
+      const __m256d dist =
+          _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(px, px), _mm256_mul_pd(py, py)), _mm256_mul_pd(pz, pz)));
       const __m256d ex = _mm256_sub_pd(px, cx), ey = _mm256_sub_pd(py, cy), ez = _mm256_sub_pd(pz, cz);
       const __m256d moved = _mm256_add_pd(
-          _mm256_mul_pd(turn, _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)), _mm256_mul_pd(ez, ez)))), shift);
+          _mm256_mul_pd(turn, _mm256_sqrt_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(ex, ex), _mm256_mul_pd(ey, ey)),
+                                                           _mm256_mul_pd(ez, ez)))),
+          shift);
       const __m256d far = _mm256_cmp_pd(dist, moved, _CMP_GT_OQ);
       const __m256d spread = _mm256_add_pd(_mm256_add_pd(turn, _mm256_div_pd(moved, _mm256_sub_pd(dist, moved))), rounding);
       const __m256d reach = _mm256_blendv_pd(pi, spread, far);
@@ -199,7 +209,8 @@ __attribute__((target("avx2"))) void search_keep_avx2(const SearchKeepArgs& a) {
       const __m256d ny = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(r10, na), _mm256_mul_pd(r11, nb)), _mm256_mul_pd(r12, nc));
       const __m256d nz = _mm256_add_pd(_mm256_mul_pd(r20, na), _mm256_add_pd(_mm256_mul_pd(r21, nb), _mm256_mul_pd(r22, nc)));
       const __m256d dot = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(nx, px), _mm256_mul_pd(ny, py)), _mm256_mul_pd(nz, pz));
-      const __m256d keep = _mm256_or_pd(_mm256_cmp_pd(reach, right, _CMP_GE_OQ), _mm256_cmp_pd(dot, _mm256_mul_pd(reach, dist), _CMP_LT_OQ));
+      const __m256d keep =
+          _mm256_or_pd(_mm256_cmp_pd(reach, right, _CMP_GE_OQ), _mm256_cmp_pd(dot, _mm256_mul_pd(reach, dist), _CMP_LT_OQ));
       bits |= _mm256_movemask_pd(keep) << h;
     }
     a.keep[i / 8] = static_cast<std::uint8_t>(bits);

@@ -39,9 +39,12 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
     for (std::uint32_t i = begin; i < end; i += 8) {
       const __mmask8 valid = end - i >= 8 ? __mmask8(0xff) : static_cast<__mmask8>((1u << (end - i)) - 1u);
       const __m512d x = _mm512_loadu_pd(X + i), y = _mm512_loadu_pd(Y + i), z = _mm512_loadu_pd(Z + i);
-      const __m512d px = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
-      const __m512d py = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
-      const __m512d pz = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_add_pd(_mm512_mul_pd(r21, y), _mm512_mul_pd(r22, z))), tz);
+      const __m512d px =
+          _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
+      const __m512d py =
+          _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
+      const __m512d pz =
+          _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_add_pd(_mm512_mul_pd(r21, y), _mm512_mul_pd(r22, z))), tz);
       const __m512d na = _mm512_loadu_pd(NX + i), nb = _mm512_loadu_pd(NY + i), nc = _mm512_loadu_pd(NZ + i);
       const __m512d nx = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, na), _mm512_mul_pd(r01, nb)), _mm512_mul_pd(r02, nc));
       const __m512d ny = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, na), _mm512_mul_pd(r11, nb)), _mm512_mul_pd(r12, nc));
@@ -79,7 +82,8 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
     // Eight scalar loads: faster here than a gather instruction (measured on Zen).
     alignas(32) std::int32_t at[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(at), pixel);
-    const __m256 zf = _mm256_set_ps(image[at[7]], image[at[6]], image[at[5]], image[at[4]], image[at[3]], image[at[2]], image[at[1]], image[at[0]]);
+    const __m256 zf = _mm256_set_ps(image[at[7]], image[at[6]], image[at[5]], image[at[4]], image[at[3]], image[at[2]],
+                                    image[at[1]], image[at[0]]);
     const __m512d zd = _mm512_maskz_cvtps_pd(0xff, zf);
     const __m512d dz = _mm512_sub_pd(zd, pz);
     const __mmask8 finite = _mm512_mask_cmp_pd_mask(valid, _mm512_abs_pd(zd), inf, _CMP_LT_OQ);
@@ -107,7 +111,7 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) SupportCounts depth_su
       for (int dv = 0; dv < 3; ++dv, row += depth.width) {
         const __m256d zr = _mm256_cvtps_pd(_mm_maskz_loadu_ps(0x7, row));
         nearer = _mm256_or_pd(nearer, _mm256_and_pd(_mm256_cmp_pd(_mm256_andnot_pd(sign, zr), inf4, _CMP_LT_OQ),
-                                                     _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
+                                                    _mm256_cmp_pd(zr, limit, _CMP_LE_OQ)));
       }
       // The masked fourth lane reads 0: finite and below any limit, so it is left out.
       c.through += (_mm256_movemask_pd(nearer) & 0x7) == 0;
@@ -129,13 +133,19 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) void search_keep_avx51
   const __m512d rounding = _mm512_set1_pd(1e-3), pi = _mm512_set1_pd(M_PI), right = _mm512_set1_pd(0.5 * M_PI);
   for (std::size_t i = 0; i < a.count; i += 8) {
     const __m512d x = _mm512_loadu_pd(X + i), y = _mm512_loadu_pd(Y + i), z = _mm512_loadu_pd(Z + i);
-    const __m512d px = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
-    const __m512d py = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
-    const __m512d pz = _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_mul_pd(r21, y)), _mm512_mul_pd(r22, z)), tz);
-    const __m512d dist = _mm512_maskz_sqrt_pd(0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)), _mm512_mul_pd(pz, pz)));
+    const __m512d px =
+        _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r00, x), _mm512_mul_pd(r01, y)), _mm512_mul_pd(r02, z)), tx);
+    const __m512d py =
+        _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, x), _mm512_mul_pd(r11, y)), _mm512_mul_pd(r12, z)), ty);
+    const __m512d pz =
+        _mm512_add_pd(_mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r20, x), _mm512_mul_pd(r21, y)), _mm512_mul_pd(r22, z)), tz);
+    const __m512d dist = _mm512_maskz_sqrt_pd(
+        0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(px, px), _mm512_mul_pd(py, py)), _mm512_mul_pd(pz, pz)));
     const __m512d ex = _mm512_sub_pd(px, cx), ey = _mm512_sub_pd(py, cy), ez = _mm512_sub_pd(pz, cz);
     const __m512d moved = _mm512_add_pd(
-        _mm512_mul_pd(turn, _mm512_maskz_sqrt_pd(0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)), _mm512_mul_pd(ez, ez)))), shift);
+        _mm512_mul_pd(turn, _mm512_maskz_sqrt_pd(0xff, _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(ex, ex), _mm512_mul_pd(ey, ey)),
+                                                                     _mm512_mul_pd(ez, ez)))),
+        shift);
     const __mmask8 far = _mm512_cmp_pd_mask(dist, moved, _CMP_GT_OQ);
     const __m512d spread = _mm512_add_pd(_mm512_add_pd(turn, _mm512_div_pd(moved, _mm512_sub_pd(dist, moved))), rounding);
     const __m512d reach = _mm512_mask_blend_pd(far, pi, spread);
@@ -144,7 +154,8 @@ __attribute__((target("avx512f,avx512dq,avx512vl,avx2"))) void search_keep_avx51
     const __m512d ny = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(r10, na), _mm512_mul_pd(r11, nb)), _mm512_mul_pd(r12, nc));
     const __m512d nz = _mm512_add_pd(_mm512_mul_pd(r20, na), _mm512_add_pd(_mm512_mul_pd(r21, nb), _mm512_mul_pd(r22, nc)));
     const __m512d dot = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(nx, px), _mm512_mul_pd(ny, py)), _mm512_mul_pd(nz, pz));
-    const __mmask8 keep = _mm512_cmp_pd_mask(reach, right, _CMP_GE_OQ) | _mm512_cmp_pd_mask(dot, _mm512_mul_pd(reach, dist), _CMP_LT_OQ);
+    const __mmask8 keep =
+        _mm512_cmp_pd_mask(reach, right, _CMP_GE_OQ) | _mm512_cmp_pd_mask(dot, _mm512_mul_pd(reach, dist), _CMP_LT_OQ);
     a.keep[i / 8] = static_cast<std::uint8_t>(keep);
   }
 }

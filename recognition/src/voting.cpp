@@ -10,8 +10,8 @@ namespace binpick::recognition {
 
 namespace {
 
-constexpr double kMinPairAngle = 0.15;   // rad: nearly parallel directions cannot fix a rotation
-constexpr double kSizeSlack = 0.003;     // m: patch extents may exceed the face by this much
+constexpr double kMinPairAngle = 0.15;  // rad: nearly parallel directions cannot fix a rotation
+constexpr double kSizeSlack = 0.003;    // m: patch extents may exceed the face by this much
 
 struct SceneItem {
   SceneRef ref;
@@ -19,9 +19,7 @@ struct SceneItem {
   Eigen::Vector3d center;  // for the spatial-consistency check
 };
 
-double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
-}
+double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return std::acos(std::clamp(a.dot(b), -1.0, 1.0)); }
 
 bool plane_fits(const ScenePlane& s, const PlanarFeature& m, double tol) {
   if (s.area > tol * m.area + kSizeSlack * kSizeSlack * 4.0) return false;
@@ -61,17 +59,20 @@ std::vector<Vote> match_pairs(const ObjectModel& model, int model_index, const S
   std::vector<Vote> votes;
   std::vector<SceneItem> items;
   for (std::size_t i = 0; i < scene.planes.size(); ++i)
-    items.push_back({{FeatureType::kPlane, static_cast<int>(i)}, scene.planes[i].normal_C.normalized(), scene.planes[i].centroid_C});
+    items.push_back(
+        {{FeatureType::kPlane, static_cast<int>(i)}, scene.planes[i].normal_C.normalized(), scene.planes[i].centroid_C});
   if (params.cylinders)
     for (std::size_t i = 0; i < scene.cylinders.size(); ++i)
-      items.push_back({{FeatureType::kCylinder, static_cast<int>(i)}, scene.cylinders[i].axis_C.normalized(), scene.cylinders[i].center_C});
+      items.push_back(
+          {{FeatureType::kCylinder, static_cast<int>(i)}, scene.cylinders[i].axis_C.normalized(), scene.cylinders[i].center_C});
   const long long n = static_cast<long long>(items.size());
   counts.scene_pairs = n * (n - 1) / 2;
 
   // Ordered model pairs by type combination, with directions resolved once.
   const std::vector<FeaturePair> pairs = model.pairs.empty() ? make_feature_pairs(model) : model.pairs;
   auto model_dir = [&](const FeatureRef& r) -> Eigen::Vector3d {
-    return r.type == FeatureType::kPlane ? model.planes[r.index].normal_O.normalized() : model.cylinders[r.index].axis_O.normalized();
+    return r.type == FeatureType::kPlane ? model.planes[r.index].normal_O.normalized()
+                                         : model.cylinders[r.index].axis_O.normalized();
   };
   auto model_ignored = [&](const FeatureRef& r) {
     return r.type == FeatureType::kPlane ? model.planes[r.index].ignore : model.cylinders[r.index].ignore;

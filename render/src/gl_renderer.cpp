@@ -193,9 +193,21 @@ struct GlRenderer::State {
 };
 
 GlRenderer::GlRenderer(int width, int height) : s_(std::make_unique<State>()) {
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 24, OSMESA_STENCIL_BITS, 0,
-                         OSMESA_ACCUM_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  const int attribs[] = {OSMESA_FORMAT,
+                         OSMESA_RGBA,
+                         OSMESA_DEPTH_BITS,
+                         24,
+                         OSMESA_STENCIL_BITS,
+                         0,
+                         OSMESA_ACCUM_BITS,
+                         0,
+                         OSMESA_PROFILE,
+                         OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION,
+                         3,
+                         OSMESA_CONTEXT_MINOR_VERSION,
+                         3,
+                         0};
   s_->context = OSMesaCreateContextAttribs(attribs, nullptr);
   if (s_->context == nullptr)
     throw std::runtime_error("render: OSMesaCreateContextAttribs failed (OpenGL 3.3 core via OSMesa/llvmpipe required)");
@@ -359,8 +371,8 @@ void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::ve
   end_pass("rendering");
 }
 
-void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
-                            const PixelRect& r, std::vector<float>& z) {
+void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, const PixelRect& r,
+                            std::vector<float>& z) {
   s_->begin_pass(K, r, false);
   glUseProgram(s_->depth_program);
   const Eigen::Matrix4d P = projection(K);

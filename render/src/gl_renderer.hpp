@@ -48,8 +48,8 @@ class GlRenderer {
 
   /// Depth only: camera-frame z per pixel of `region` (0 = nothing drawn), from the z-buffer; no
   /// colour is shaded or read, so front and back faces are not told apart.
-  void draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
-                  const PixelRect& region, std::vector<float>& z);
+  void draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, const PixelRect& region,
+                  std::vector<float>& z);
 
   /// Largest framebuffer side the context supports.
   [[nodiscard]] int max_size() const;

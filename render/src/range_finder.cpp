@@ -34,9 +34,9 @@ TriangleMesh make_bin_mesh(const BinParams& bin) {
     X.translation() = 0.5 * (lo + hi);
     bin_mesh.append(make_box_mesh(0.5 * (hi - lo)).transformed(X));
   };
-  add_box({-ox, -oy, -t}, {ox, oy, 0.0});                       // floor, top face at z = 0
-  add_box({-ox, -oy, 0.0}, {-0.5 * s.x(), oy, s.z()});          // -x wall
-  add_box({0.5 * s.x(), -oy, 0.0}, {ox, oy, s.z()});            // +x wall
+  add_box({-ox, -oy, -t}, {ox, oy, 0.0});                                 // floor, top face at z = 0
+  add_box({-ox, -oy, 0.0}, {-0.5 * s.x(), oy, s.z()});                    // -x wall
+  add_box({0.5 * s.x(), -oy, 0.0}, {ox, oy, s.z()});                      // +x wall
   add_box({-0.5 * s.x(), -oy, 0.0}, {0.5 * s.x(), -0.5 * s.y(), s.z()});  // -y wall
   add_box({-0.5 * s.x(), 0.5 * s.y(), 0.0}, {0.5 * s.x(), oy, s.z()});    // +y wall
   return bin_mesh;
@@ -48,7 +48,7 @@ struct RangeFinder::Impl {
   int bin_mesh = -1;
   std::vector<Aabb> boxes;  // per GL mesh, object frame
   bool draw_bin = true;
-  mutable RawPass pass;  // reused buffers
+  mutable RawPass pass;                        // reused buffers
   mutable render_detail::EmitterView emitter;  // reused emitter buffer
   mutable std::vector<float> lone_z;           // reused lone-object depth
 
@@ -77,8 +77,7 @@ struct RangeFinder::Impl {
       const std::string where = "render: instance " + std::to_string(i);
       require_input(r.mesh >= 0 && r.mesh < gl->mesh_count() && r.mesh != bin_mesh,
                     where + ": mesh index " + std::to_string(r.mesh) + " was not returned by add_mesh");
-      require_input(r.label >= 0 && r.label <= 65535,
-                    where + ": label must be in 0..65535, got " + std::to_string(r.label));
+      require_input(r.label >= 0 && r.label <= 65535, where + ": label must be in 0..65535, got " + std::to_string(r.label));
       require_input(is_valid_pose(r.X_WO), where + ": pose X_WO is not a finite rigid transform: " + to_string(r.X_WO));
       out.push_back({r.mesh, static_cast<float>(r.label), r.X_WO});
     }
@@ -121,15 +120,14 @@ RangeFinder::RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bi
   intrinsics.validate("camera.intrinsics");
   // Beyond this the per-frame buffers (~40 bytes a pixel) stop being a camera and become a bug.
   require_input(static_cast<long long>(intrinsics.width) * intrinsics.height <= 8192LL * 8192LL,
-                "camera.intrinsics: image of " + std::to_string(intrinsics.width) + "x" +
-                    std::to_string(intrinsics.height) + " exceeds 64 Mpixel");
+                "camera.intrinsics: image of " + std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height) +
+                    " exceeds 64 Mpixel");
   const TriangleMesh bin_mesh = make_bin_mesh(bin);
   impl_->K = intrinsics;
   impl_->gl = std::make_unique<GlRenderer>(intrinsics.width, intrinsics.height);
   require_input(intrinsics.width <= impl_->gl->max_size() && intrinsics.height <= impl_->gl->max_size(),
-                "camera.intrinsics: image of " + std::to_string(intrinsics.width) + "x" +
-                    std::to_string(intrinsics.height) + " exceeds the renderer's limit of " +
-                    std::to_string(impl_->gl->max_size()) + " pixels a side");
+                "camera.intrinsics: image of " + std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height) +
+                    " exceeds the renderer's limit of " + std::to_string(impl_->gl->max_size()) + " pixels a side");
   impl_->bin_mesh = impl_->gl->upload(bin_mesh);
   impl_->boxes.push_back(bin_mesh.bounding_box());
 }

@@ -18,9 +18,9 @@ namespace binpick {
 namespace {
 
 void require_range(double value, double lo, double hi, const char* key) {
-  require_input(std::isfinite(value) && value >= lo && value <= hi,
-                std::string("sensor.") + key + ": expected a value in [" + std::to_string(lo) + ", " +
-                    std::to_string(hi) + "], got " + std::to_string(value));
+  require_input(std::isfinite(value) && value >= lo && value <= hi, std::string("sensor.") + key + ": expected a value in [" +
+                                                                        std::to_string(lo) + ", " + std::to_string(hi) +
+                                                                        "], got " + std::to_string(value));
 }
 
 }  // namespace
@@ -35,9 +35,8 @@ void validate_sensor_params(const SensorParams& p) {
   if (p.grazing_dropout) {
     require_range(p.grazing_start, 0.0, M_PI / 2, "grazing_start");
     require_range(p.grazing_end, 0.0, M_PI / 2, "grazing_end");
-    require_input(p.grazing_end > p.grazing_start,
-                  "sensor.grazing_end: expected grazing_end > grazing_start, got " + std::to_string(p.grazing_end) +
-                      " <= " + std::to_string(p.grazing_start));
+    require_input(p.grazing_end > p.grazing_start, "sensor.grazing_end: expected grazing_end > grazing_start, got " +
+                                                       std::to_string(p.grazing_end) + " <= " + std::to_string(p.grazing_start));
   }
   if (p.axial_noise) {
     require_range(p.sigma_disparity, 0.0, 100.0, "sigma_disparity");
@@ -119,7 +118,8 @@ class Normals {
       const std::uint64_t bits = rng_();
       const int iz = static_cast<int>(bits & 127u);
       const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(bits >> 32));
-      const std::uint32_t mag = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
+      const std::uint32_t mag =
+          hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
       const double x = hz * t_.w[iz];
       if (mag < t_.k[iz]) return x;
       if (iz == 0) {  // the tail beyond r
@@ -251,8 +251,8 @@ DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, con
   return out;
 }
 
-void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
-                        const EmitterView* emitter, Rng& rng, DepthImage& out) {
+void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params, const EmitterView* emitter,
+                        Rng& rng, DepthImage& out) {
   const DepthImage& d = ideal.depth;
   const int W = d.width, H = d.height;
   const std::size_t n_px = static_cast<std::size_t>(W) * H;
@@ -263,9 +263,8 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
   // on that draw, and rows can be processed in any order (or in parallel) with identical results.
   const std::uint64_t base_seed = rng();
   const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
-  const double axial_k = params.axial_noise && !params.nguyen_model
-                             ? params.sigma_disparity / (K.fx * params.emitter_offset_C.norm())
-                             : 0.0;
+  const double axial_k =
+      params.axial_noise && !params.nguyen_model ? params.sigma_disparity / (K.fx * params.emitter_offset_C.norm()) : 0.0;
   const double inv_step = params.quantization ? 1.0 / params.quantization_step : 0.0;
   const Eigen::Vector3d e_C = params.emitter_offset_C;
   const bool need_emitter_angle = params.grazing_dropout || params.specular || params.shadow;
@@ -329,8 +328,7 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
           const std::size_t i00 = static_cast<std::size_t>(v0) * W + u0;
           const float z00 = d.depth[i00], z10 = d.depth[i00 + 1], z01 = d.depth[i00 + W], z11 = d.depth[i00 + W + 1];
           if (std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11) &&
-              std::max(std::max(z00, z10), std::max(z01, z11)) - std::min(std::min(z00, z10), std::min(z01, z11)) <
-                  interp_jump) {
+              std::max(std::max(z00, z10), std::max(z01, z11)) - std::min(std::min(z00, z10), std::min(z01, z11)) < interp_jump) {
             const double a = su - u0, b = sv - v0;
             const double top = inv_z[i00] + a * (inv_z[i00 + 1] - inv_z[i00]);
             const double bottom = inv_z[i00 + W] + a * (inv_z[i00 + W + 1] - inv_z[i00 + W]);
@@ -356,7 +354,7 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
       }
 
       if (params.shadow) {
-        if (n_w <= 0.0 || emitter == nullptr) continue;  // faces away from the emitter
+        if (n_w <= 0.0 || emitter == nullptr) continue;                        // faces away from the emitter
         const double qx = px - e_C.x(), qy = py - e_C.y(), qz = pz - e_C.z();  // p in the emitter frame
         if (qz <= kNear) continue;
         const CameraIntrinsics& E = emitter->K;
@@ -417,9 +415,8 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
       if (std::isnan(z)) continue;
       if (row.keep[u] < 1.0 && uniform01(row_rng) >= row.keep[u]) continue;
       if (params.axial_noise) {
-        const double sigma = params.nguyen_model
-                                 ? axial_sigma(params, z, std::acos(std::clamp(row.cos_c[u], 0.0, 1.0)), K.fx)
-                                 : axial_k * z * z;
+        const double sigma =
+            params.nguyen_model ? axial_sigma(params, z, std::acos(std::clamp(row.cos_c[u], 0.0, 1.0)), K.fx) : axial_k * z * z;
         z += sigma * normals.next();
       }
       if (outliers) {

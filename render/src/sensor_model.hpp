@@ -30,8 +30,8 @@ std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, 
 DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
                               const EmitterView* emitter, Rng& rng);
 /// The same into `out`, reusing its storage.
-void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params,
-                        const EmitterView* emitter, Rng& rng, DepthImage& out);
+void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params, const EmitterView* emitter,
+                        Rng& rng, DepthImage& out);
 
 /// Drop probability of the grazing ramp at incidence angle theta (0 below start, 1 above end, linear between).
 double grazing_drop_probability(double theta, double start, double end);

@@ -63,7 +63,8 @@ bool have_hacd() {
 
 std::vector<TriangleMesh> decompose_convex(const TriangleMesh& input, const std::string& what,
                                            const DecompositionParams& params) {
-  require_input(!input.triangles.empty() && !input.vertices.empty(), what + ": mesh has no triangles: expected a closed mesh to decompose");
+  require_input(!input.triangles.empty() && !input.vertices.empty(),
+                what + ": mesh has no triangles: expected a closed mesh to decompose");
   const auto single_hull = [&]() {
     TriangleMesh hull = convex_hull(input.vertices);
     require_input(!hull.empty(), what + ": mesh is flat (no volume): expected a solid");
@@ -142,12 +143,15 @@ std::vector<TriangleMesh> physics_parts(const ObjectModel& model, bool decompose
     std::vector<TriangleMesh> parts;
     for (std::size_t i = 0; i < model.convex_parts.size(); ++i) {
       TriangleMesh hull = convex_hull(model.convex_parts[i].vertices);
-      require_input(!hull.empty(), label + ": convex_parts[" + std::to_string(i) + "] is flat or has < 4 points: expected a solid convex part");
+      require_input(!hull.empty(),
+                    label + ": convex_parts[" + std::to_string(i) + "] is flat or has < 4 points: expected a solid convex part");
       parts.push_back(std::move(hull));
     }
     return parts;
   }
-  require_input(decompose, label + ": no convex_parts and drop.decompose is off: expected convex parts in the model or decomposition enabled");
+  require_input(
+      decompose,
+      label + ": no convex_parts and drop.decompose is off: expected convex parts in the model or decomposition enabled");
   require_input(!model.mesh.empty(), label + ": no convex_parts and an empty mesh: expected a mesh to decompose");
   return decompose_convex(model.mesh, label);
 }

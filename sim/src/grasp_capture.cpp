@@ -21,8 +21,7 @@ void consider(const GraspPoint& g, int index, const Eigen::Matrix3d& R_sym, cons
   r.contact_width = width;
   r.captured = r.along_jaw <= gripper.capture_along_jaw && r.across_jaw <= gripper.capture_across_jaw &&
                r.angle <= gripper.capture_angle && width <= jaw_opening;
-  r.score = r.along_jaw / gripper.capture_along_jaw + r.across_jaw / gripper.capture_across_jaw +
-            r.angle / gripper.capture_angle;
+  r.score = r.along_jaw / gripper.capture_along_jaw + r.across_jaw / gripper.capture_across_jaw + r.angle / gripper.capture_angle;
   // A captured grasp always beats an uncaptured one; among equals the lower score wins.
   if ((r.captured && !best.captured) || (r.captured == best.captured && r.score < best.score)) best = r;
 }
@@ -42,7 +41,8 @@ CaptureResult evaluate_capture(const ObjectModel& model, const Pose& X_WO, const
         continuous ? Eigen::AngleAxisd(2.0 * M_PI * s / samples, model.continuous_symmetry_axis_O.normalized()).toRotationMatrix()
                    : Eigen::Matrix3d::Identity();
     for (const auto& R_sym : symmetries) {
-      for (std::size_t i = 0; i < model.grasps.size(); ++i) consider(model.grasps[i], static_cast<int>(i), R_cont * R_sym, X_GO, jaw_opening, gripper, best);
+      for (std::size_t i = 0; i < model.grasps.size(); ++i)
+        consider(model.grasps[i], static_cast<int>(i), R_cont * R_sym, X_GO, jaw_opening, gripper, best);
     }
   }
   return best;

@@ -59,7 +59,8 @@ void sample_path(const std::vector<Waypoint>& w, double scale, double offset, bo
     const Pose& b = w[i].X_WG;
     const double dist = (b.translation() - a.translation()).norm();
     const double angle = rotation_angle_between(a.linear(), b.linear());
-    const int n = std::max({1, static_cast<int>(std::ceil(dist / params.max_step)), static_cast<int>(std::ceil(angle / params.max_step_angle))});
+    const int n = std::max(
+        {1, static_cast<int>(std::ceil(dist / params.max_step)), static_cast<int>(std::ceil(angle / params.max_step_angle))});
     for (int k = 1; k <= n; ++k) {
       const double s = static_cast<double>(k) / n;
       out.push_back({interpolate(a, b, s), interpolate_boxes(w[i - 1].arm_boxes_W, w[i].arm_boxes_W, s),
@@ -76,7 +77,8 @@ struct ProbeCallback : btCollisionWorld::ContactResultCallback {
   const btCollisionObject* deepest = nullptr;
   double depth = 0.0;
   double tolerance = 0.0;
-  btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int, const btCollisionObjectWrapper* w1, int, int) override {
+  btScalar addSingleResult(btManifoldPoint& cp, const btCollisionObjectWrapper* w0, int, int, const btCollisionObjectWrapper* w1,
+                           int, int) override {
     const btCollisionObject* other = w0->getCollisionObject() == probe ? w1->getCollisionObject() : w0->getCollisionObject();
     if (other == ignore || other->getUserIndex2() == kKindGripper) return 0;
     const double d = -static_cast<double>(cp.getDistance());
@@ -127,17 +129,20 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
   }
   const auto check_waypoints = [](const std::vector<Waypoint>& ws, const char* name) {
     for (std::size_t i = 0; i < ws.size(); ++i) {
-      require_input(is_valid_pose(ws[i].X_WG), std::string("pick plan: ") + name + "[" + std::to_string(i) + "].X_WG = " + binpick::to_string(ws[i].X_WG) + ": expected a finite rigid pose");
+      require_input(is_valid_pose(ws[i].X_WG), std::string("pick plan: ") + name + "[" + std::to_string(i) + "].X_WG = " +
+                                                   binpick::to_string(ws[i].X_WG) + ": expected a finite rigid pose");
       for (const auto& box : ws[i].arm_boxes_W) {
         require_input(is_valid_pose(box.X_AB) && box.half_extents.allFinite() && (box.half_extents.array() > 0).all(),
-                      std::string("pick plan: ") + name + "[" + std::to_string(i) + "] arm box: expected a finite pose and positive half extents");
+                      std::string("pick plan: ") + name + "[" + std::to_string(i) +
+                          "] arm box: expected a finite pose and positive half extents");
       }
     }
   };
   check_waypoints(plan.approach, "approach");
   check_waypoints(plan.lift, "lift");
   require_input(std::isfinite(plan.jaw_opening) && plan.jaw_opening > 0.0 && plan.jaw_opening <= gripper.max_opening + 1e-9,
-                "pick plan: jaw_opening = " + std::to_string(plan.jaw_opening) + ": expected within (0, " + std::to_string(gripper.max_opening) + "] m");
+                "pick plan: jaw_opening = " + std::to_string(plan.jaw_opening) + ": expected within (0, " +
+                    std::to_string(gripper.max_opening) + "] m");
 
   // Samples along approach (fraction 0..1) then lift (1 + s / L_approach).
   const double approach_length = path_length(plan.approach);
@@ -165,7 +170,8 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
   CaptureResult nearest_result;
   for (const auto& b : w.bodies) {
     if (!b.rigid) continue;
-    const CaptureResult r = evaluate_capture(w.models[static_cast<std::size_t>(b.model)], w.X_WO(b), X_WG_grasp, plan.jaw_opening, gripper);
+    const CaptureResult r =
+        evaluate_capture(w.models[static_cast<std::size_t>(b.model)], w.X_WO(b), X_WG_grasp, plan.jaw_opening, gripper);
     if (r.captured && (target < 0 || r.score < best.score)) {
       best = r;
       target = b.id;
@@ -232,8 +238,9 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
     } else {
       outcome.hit_object = hit.what->getUserIndex();
     }
-    detail << to_string(outcome.kind) << ": " << hit.part << " hit " << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object))
-           << " at fraction " << outcome.at_fraction << " (depth " << hit.depth << " m)";
+    detail << to_string(outcome.kind) << ": " << hit.part << " hit "
+           << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object)) << " at fraction "
+           << outcome.at_fraction << " (depth " << hit.depth << " m)";
     // The arm does not stop instantly: the gripper pushes on for push_distance with physics.
     std::vector<std::unique_ptr<btDefaultMotionState>> states;
     std::vector<std::unique_ptr<btRigidBody>> kinematic;
@@ -271,8 +278,9 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
     outcome.kind = PickOutcome::kGraspMiss;
     detail << to_string(outcome.kind) << ": no object within the capture tolerance at the grasp pose";
     if (nearest >= 0) {
-      detail << "; nearest object " << nearest << " (along " << nearest_result.along_jaw << " m, across " << nearest_result.across_jaw
-             << " m, angle " << nearest_result.angle << " rad, width " << nearest_result.contact_width << " m)";
+      detail << "; nearest object " << nearest << " (along " << nearest_result.along_jaw << " m, across "
+             << nearest_result.across_jaw << " m, angle " << nearest_result.angle << " rad, width "
+             << nearest_result.contact_width << " m)";
     }
     outcome.at_fraction = 1.0;
   } else {
@@ -282,8 +290,8 @@ PickOutcome World::execute_pick(const PickPlan& plan, const GripperModel& grippe
     // Where the target ends up when carried to the end of the lift (rigidly in the hand).
     const Pose X_GO = X_WG_grasp.inverse() * w.X_WO(w.bodies[static_cast<std::size_t>(target)]);
     const Pose X_WO_end = samples.back().X_WG * X_GO;
-    detail << "success: object " << target << " grasped (along " << best.along_jaw << " m, across " << best.across_jaw << " m, angle "
-           << best.angle << " rad) and lifted to " << binpick::to_string(X_WO_end);
+    detail << "success: object " << target << " grasped (along " << best.along_jaw << " m, across " << best.across_jaw
+           << " m, angle " << best.angle << " rad) and lifted to " << binpick::to_string(X_WO_end);
     if (X_WO_end.translation().z() < w.scene.bin.inner_size.z()) detail << " (still below the bin rim)";
     w.remove(target);
     w.bodies[static_cast<std::size_t>(target)].last_X_WO = X_WO_end;

@@ -28,13 +28,15 @@ Eigen::Matrix3d uniform_rotation(Rng& rng) {
 double uniform(Rng& rng, double lo, double hi) { return lo + (hi - lo) * uniform01(rng); }
 
 std::string bin_text(const BinParams& bin) {
-  return std::to_string(bin.inner_size.x()) + " x " + std::to_string(bin.inner_size.y()) + " x " + std::to_string(bin.inner_size.z()) + " m";
+  return std::to_string(bin.inner_size.x()) + " x " + std::to_string(bin.inner_size.y()) + " x " +
+         std::to_string(bin.inner_size.z()) + " m";
 }
 
 /// Object ids in spec order: spec 0's count, then spec 1's, ...
 std::vector<int> models_in_id_order(const Scene& scene) {
   std::vector<int> out;
-  for (std::size_t s = 0; s < scene.objects.size(); ++s) out.insert(out.end(), static_cast<std::size_t>(scene.objects[s].count), static_cast<int>(s));
+  for (std::size_t s = 0; s < scene.objects.size(); ++s)
+    out.insert(out.end(), static_cast<std::size_t>(scene.objects[s].count), static_cast<int>(s));
   return out;
 }
 
@@ -48,14 +50,16 @@ SettleReport World::Impl::populate_heap(Rng& rng) {
   double total_volume = 0.0;
   for (int m : order) total_volume += shapes[static_cast<std::size_t>(m)].volume;
   const double bin_volume = in.prod();
-  require_input(total_volume <= 0.5 * bin_volume,
-                where + ": " + std::to_string(order.size()) + " objects of total volume " + std::to_string(total_volume) +
-                    " m^3 do not fit a bin of " + bin_text(scene.bin) + " (" + std::to_string(bin_volume) +
-                    " m^3): expected at most half the bin volume");
+  require_input(total_volume <= 0.5 * bin_volume, where + ": " + std::to_string(order.size()) + " objects of total volume " +
+                                                      std::to_string(total_volume) + " m^3 do not fit a bin of " +
+                                                      bin_text(scene.bin) + " (" + std::to_string(bin_volume) +
+                                                      " m^3): expected at most half the bin volume");
   for (int m : order) {
     const double r = shapes[static_cast<std::size_t>(m)].bounding_radius;
-    require_input(2.0 * r < std::min(in.x(), in.y()), where + ": model '" + models[static_cast<std::size_t>(m)].name + "' (bounding diameter " +
-                                                          std::to_string(2 * r) + " m) does not fit the bin floor " + bin_text(scene.bin) + ": expected a larger bin");
+    require_input(2.0 * r < std::min(in.x(), in.y()), where + ": model '" + models[static_cast<std::size_t>(m)].name +
+                                                          "' (bounding diameter " + std::to_string(2 * r) +
+                                                          " m) does not fit the bin floor " + bin_text(scene.bin) +
+                                                          ": expected a larger bin");
   }
   for (std::size_t i = 0; i < order.size(); ++i) bodies.push_back(Body{static_cast<int>(i), order[i], nullptr, Pose::Identity()});
 
@@ -168,13 +172,15 @@ SettleReport World::Impl::populate_paper_sim(Rng& rng) {
   std::vector<std::vector<Eigen::Vector3d>> outline(shapes.size());
   for (std::size_t m = 0; m < shapes.size(); ++m) {
     rests[m] = stable_resting_poses(shapes[m].points_O, shapes[m].X_OB.translation());
-    require_input(!rests[m].empty(), where + ": model '" + models[m].name + "' has no statically stable resting pose: expected a solid model");
+    require_input(!rests[m].empty(),
+                  where + ": model '" + models[m].name + "' has no statically stable resting pose: expected a solid model");
     // The footprint covers the hull and the boundary box (what planning and the tests see).
     outline[m] = shapes[m].points_O;
     const OrientedBox& box = models[m].boundary_box;
     if ((box.half_extents.array() > 0).all()) {
       for (int c = 0; c < 8; ++c) {
-        const Eigen::Vector3d corner((c & 1 ? 1 : -1) * box.half_extents.x(), (c & 2 ? 1 : -1) * box.half_extents.y(), (c & 4 ? 1 : -1) * box.half_extents.z());
+        const Eigen::Vector3d corner((c & 1 ? 1 : -1) * box.half_extents.x(), (c & 2 ? 1 : -1) * box.half_extents.y(),
+                                     (c & 4 ? 1 : -1) * box.half_extents.z());
         outline[m].push_back(box.X_AB * corner);
       }
     }
@@ -184,7 +190,10 @@ SettleReport World::Impl::populate_paper_sim(Rng& rng) {
   const int n = static_cast<int>(order.size());
   int cols = 1, rows = 1;
   while (cols * rows < n) {
-    if (in.x() / (cols + 1) >= in.y() / (rows + 1)) ++cols; else ++rows;
+    if (in.x() / (cols + 1) >= in.y() / (rows + 1))
+      ++cols;
+    else
+      ++rows;
   }
   const Eigen::Vector2d cell(in.x() / cols, in.y() / rows);
   std::vector<int> cells(static_cast<std::size_t>(cols * rows));
@@ -236,7 +245,8 @@ SettleReport World::Impl::populate_paper_sim(Rng& rng) {
 
 SettleReport World::Impl::populate_explicit() {
   const std::string where = scene.source.empty() ? "scene '" + scene.name + "'" : scene.source.string();
-  require_input(!scene.drop.placed.empty(), where + ": key 'drop.placed' is empty: expected at least one placed object for layout explicit");
+  require_input(!scene.drop.placed.empty(),
+                where + ": key 'drop.placed' is empty: expected at least one placed object for layout explicit");
   for (std::size_t i = 0; i < scene.drop.placed.size(); ++i) {
     const PlacedObject& p = scene.drop.placed[i];
     bodies.push_back(Body{static_cast<int>(i), p.spec, nullptr, p.X_WO});

@@ -18,7 +18,8 @@ std::vector<Eigen::Vector3d> face_directions(const TriangleMesh& hull) {
   for (std::size_t t = 0; t < hull.triangles.size(); ++t) {
     const Eigen::Vector3d n = hull.face_normal(t);
     if (n.squaredNorm() < 0.5) continue;
-    const bool known = std::any_of(dirs.begin(), dirs.end(), [&](const Eigen::Vector3d& d) { return std::abs(d.dot(n)) > 1.0 - 1e-9; });
+    const bool known =
+        std::any_of(dirs.begin(), dirs.end(), [&](const Eigen::Vector3d& d) { return std::abs(d.dot(n)) > 1.0 - 1e-9; });
     if (!known) dirs.push_back(n);
   }
   return dirs;
@@ -49,7 +50,8 @@ bool try_box(const std::vector<Eigen::Vector3d>& verts, const Eigen::Matrix3d& R
   const Eigen::Vector3d mid = 0.5 * (hi + lo);
   double worst = 0.0;
   for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner = R * (mid + Eigen::Vector3d(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(), c & 4 ? half.z() : -half.z()));
+    const Eigen::Vector3d corner =
+        R * (mid + Eigen::Vector3d(c & 1 ? half.x() : -half.x(), c & 2 ? half.y() : -half.y(), c & 4 ? half.z() : -half.z()));
     double nearest = 1e300;
     for (const auto& p : verts) nearest = std::min(nearest, (p - corner).norm());
     worst = std::max(worst, nearest);
@@ -68,7 +70,8 @@ bool try_box(const std::vector<Eigen::Vector3d>& verts, const Eigen::Matrix3d& R
 /// vertices and the midpoints of its sides) within tol of the circle of the volume-preserving radius.
 /// The hull is the convex hull of its two end polygons and the cylinder that of its two circles, so
 /// they then differ by at most tol.
-bool try_cylinder(const std::vector<Eigen::Vector3d>& verts, double volume, const Eigen::Vector3d& a, double tol, PrimitiveFit& out) {
+bool try_cylinder(const std::vector<Eigen::Vector3d>& verts, double volume, const Eigen::Vector3d& a, double tol,
+                  PrimitiveFit& out) {
   const Eigen::Matrix3d R = frame_with_x(a);
   std::vector<Eigen::Vector3d> local;
   double t0 = 1e300, t1 = -1e300;
@@ -81,9 +84,12 @@ bool try_cylinder(const std::vector<Eigen::Vector3d>& verts, double volume, cons
   if (h <= 2.0 * tol) return false;
   std::vector<Eigen::Vector2d> caps[2];
   for (const auto& q : local) {
-    if (std::abs(q.x() - t0) <= tol) caps[0].emplace_back(q.y(), q.z());
-    else if (std::abs(q.x() - t1) <= tol) caps[1].emplace_back(q.y(), q.z());
-    else return false;  // a vertex between the ends: not a cylinder
+    if (std::abs(q.x() - t0) <= tol)
+      caps[0].emplace_back(q.y(), q.z());
+    else if (std::abs(q.x() - t1) <= tol)
+      caps[1].emplace_back(q.y(), q.z());
+    else
+      return false;  // a vertex between the ends: not a cylinder
   }
   if (caps[0].size() < 6 || caps[1].size() < 6) return false;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();

@@ -34,8 +34,8 @@ double inside_margin(const std::vector<Eigen::Vector2d>& poly, const Eigen::Vect
 
 }  // namespace
 
-std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>& points_O,
-                                              const Eigen::Vector3d& com_O, double min_margin) {
+std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>& points_O, const Eigen::Vector3d& com_O,
+                                              double min_margin) {
   const TriangleMesh hull = convex_hull(points_O);
   std::vector<FaceGroup> groups;
   // Coplanar triangles are one support polygon: group by (normal, offset).

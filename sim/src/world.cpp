@@ -23,10 +23,14 @@ using sim_detail::to_eigen;
 
 const char* to_string(PickOutcome::Kind kind) {
   switch (kind) {
-    case PickOutcome::kSuccess: return "success";
-    case PickOutcome::kCollision: return "collision";
-    case PickOutcome::kGraspMiss: return "grasp-miss";
-    case PickOutcome::kNotExecuted: return "not-executed";
+    case PickOutcome::kSuccess:
+      return "success";
+    case PickOutcome::kCollision:
+      return "collision";
+    case PickOutcome::kGraspMiss:
+      return "grasp-miss";
+    case PickOutcome::kNotExecuted:
+      return "not-executed";
   }
   return "unknown";
 }
@@ -43,7 +47,9 @@ constexpr double kPrimitiveTolerance = 0.0002;
 constexpr int kConfirmSteps = 8;
 constexpr double kConfirmSpeed = 0.05;
 
-std::string scene_label(const Scene& scene) { return scene.source.empty() ? std::string("scene '") + scene.name + "'" : scene.source.string(); }
+std::string scene_label(const Scene& scene) {
+  return scene.source.empty() ? std::string("scene '") + scene.name + "'" : scene.source.string();
+}
 
 void require_positive(double value, const Scene& scene, const std::string& key) {
   require_input(std::isfinite(value) && value > 0.0,
@@ -53,7 +59,8 @@ void require_positive(double value, const Scene& scene, const std::string& key) 
 void validate_scene(const Scene& scene, std::size_t model_count) {
   const std::string where = scene_label(scene);
   require_input(model_count == scene.objects.size(), where + ": " + std::to_string(model_count) + " models for " +
-                                                         std::to_string(scene.objects.size()) + " object specs: expected one model per spec");
+                                                         std::to_string(scene.objects.size()) +
+                                                         " object specs: expected one model per spec");
   require_input(!scene.objects.empty(), where + ": key 'objects' is empty: expected at least one object spec");
   require_positive(scene.bin.inner_size.x(), scene, "bin.inner_size[0]");
   require_positive(scene.bin.inner_size.y(), scene, "bin.inner_size[1]");
@@ -65,29 +72,36 @@ void validate_scene(const Scene& scene, std::size_t model_count) {
   require_positive(d.settle_linear, scene, "drop.settle_linear");
   require_positive(d.settle_angular, scene, "drop.settle_angular");
   require_positive(d.settle_window, scene, "drop.settle_window");
-  require_input(std::isfinite(d.drop_height) && d.drop_height >= 0.0, where + ": key 'drop.drop_height' = " + std::to_string(d.drop_height) + ": expected a finite value >= 0");
+  require_input(std::isfinite(d.drop_height) && d.drop_height >= 0.0,
+                where + ": key 'drop.drop_height' = " + std::to_string(d.drop_height) + ": expected a finite value >= 0");
   require_input(d.wave_size >= 1, where + ": key 'drop.wave_size' = " + std::to_string(d.wave_size) + ": expected >= 1");
-  require_input(std::isfinite(d.margin) && d.margin >= 0.0 && d.margin < 0.02, where + ": key 'drop.margin' = " + std::to_string(d.margin) + ": expected 0 <= margin < 0.02 m");
-  require_input(std::isfinite(d.friction) && d.friction >= 0.0, where + ": key 'drop.friction' = " + std::to_string(d.friction) + ": expected >= 0");
-  require_input(std::isfinite(d.restitution) && d.restitution >= 0.0 && d.restitution <= 1.0, where + ": key 'drop.restitution' = " + std::to_string(d.restitution) + ": expected within [0, 1]");
+  require_input(std::isfinite(d.margin) && d.margin >= 0.0 && d.margin < 0.02,
+                where + ": key 'drop.margin' = " + std::to_string(d.margin) + ": expected 0 <= margin < 0.02 m");
+  require_input(std::isfinite(d.friction) && d.friction >= 0.0,
+                where + ": key 'drop.friction' = " + std::to_string(d.friction) + ": expected >= 0");
+  require_input(std::isfinite(d.restitution) && d.restitution >= 0.0 && d.restitution <= 1.0,
+                where + ": key 'drop.restitution' = " + std::to_string(d.restitution) + ": expected within [0, 1]");
   if (d.layout == LayoutKind::kExplicit) {
     for (std::size_t i = 0; i < d.placed.size(); ++i) {
       const std::string key = where + ": key 'drop.placed[" + std::to_string(i) + "]";
       require_input(d.placed[i].spec >= 0 && static_cast<std::size_t>(d.placed[i].spec) < scene.objects.size(),
-                    key + ".spec' = " + std::to_string(d.placed[i].spec) + ": expected an index into objects (0.." + std::to_string(scene.objects.size() - 1) + ")");
-      require_input(is_valid_pose(d.placed[i].X_WO), key + ".pose' = " + binpick::to_string(d.placed[i].X_WO) + ": expected a finite rigid pose");
+                    key + ".spec' = " + std::to_string(d.placed[i].spec) + ": expected an index into objects (0.." +
+                        std::to_string(scene.objects.size() - 1) + ")");
+      require_input(is_valid_pose(d.placed[i].X_WO),
+                    key + ".pose' = " + binpick::to_string(d.placed[i].X_WO) + ": expected a finite rigid pose");
     }
   } else {
     for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-      require_input(scene.objects[i].count >= 1, where + ": key 'objects[" + std::to_string(i) + "].count' = " +
-                                                     std::to_string(scene.objects[i].count) + ": expected >= 1");
+      require_input(scene.objects[i].count >= 1, where + ": key 'objects[" + std::to_string(i) +
+                                                     "].count' = " + std::to_string(scene.objects[i].count) + ": expected >= 1");
     }
   }
 }
 
 ModelShape build_shape(const ObjectModel& model, const DropParams& drop) {
   const std::string label = "model '" + model.name + "'" + (model.source.empty() ? "" : " (" + model.source.string() + ")");
-  require_input(std::isfinite(model.mass) && model.mass > 0.0, label + ": mass = " + std::to_string(model.mass) + ": expected > 0 kg");
+  require_input(std::isfinite(model.mass) && model.mass > 0.0,
+                label + ": mass = " + std::to_string(model.mass) + ": expected > 0 kg");
   const std::vector<TriangleMesh> parts = physics_parts(model, drop.decompose);
   ModelShape shape;
   // Mass properties from the closed mesh when there is one (the true solid), else from the union of
@@ -107,7 +121,8 @@ ModelShape build_shape(const ObjectModel& model, const DropParams& drop) {
     mp.center_of_mass = moment / mp.volume;
     for (const auto& e : each) {
       const Eigen::Vector3d d = e.center_of_mass - mp.center_of_mass;
-      mp.inertia_per_density += e.inertia_per_density + e.volume * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+      mp.inertia_per_density +=
+          e.inertia_per_density + e.volume * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
     }
   }
   const double density = model.mass / mp.volume;
@@ -191,7 +206,6 @@ World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : s
   // settles heaps sooner than solving all friction after all contacts.
   info.m_solverMode |= SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS;
 
-
   const auto add_static = [&](std::unique_ptr<btCollisionShape> shape, const Pose& X_WS) {
     auto object = std::make_unique<btCollisionObject>();
     object->setCollisionShape(shape.get());
@@ -209,11 +223,14 @@ World::Impl::Impl(const Scene& scene_in, std::vector<ObjectModel> models_in) : s
   if (!scene.bin.mesh.empty()) {
     // Mesh bin: one static BVH triangle mesh (concave, which only static bodies may be).
     const TriangleMesh mesh = load_mesh(scene.bin.mesh, scene.bin.mesh_scale);
-    require_input(!mesh.triangles.empty(), scene_label(scene) + ": key 'bin.mesh' = " + scene.bin.mesh.string() + ": expected a mesh with triangles");
-    require_input(is_valid_pose(scene.bin.X_WB), scene_label(scene) + ": key 'bin.pose' = " + binpick::to_string(scene.bin.X_WB) + ": expected a finite rigid pose");
+    require_input(!mesh.triangles.empty(),
+                  scene_label(scene) + ": key 'bin.mesh' = " + scene.bin.mesh.string() + ": expected a mesh with triangles");
+    require_input(is_valid_pose(scene.bin.X_WB), scene_label(scene) + ": key 'bin.pose' = " + binpick::to_string(scene.bin.X_WB) +
+                                                     ": expected a finite rigid pose");
     bin_triangles = std::make_unique<btTriangleMesh>();
     for (const auto& tri : mesh.triangles) {
-      bin_triangles->addTriangle(to_bt(mesh.vertices[static_cast<std::size_t>(tri.x())]), to_bt(mesh.vertices[static_cast<std::size_t>(tri.y())]),
+      bin_triangles->addTriangle(to_bt(mesh.vertices[static_cast<std::size_t>(tri.x())]),
+                                 to_bt(mesh.vertices[static_cast<std::size_t>(tri.y())]),
                                  to_bt(mesh.vertices[static_cast<std::size_t>(tri.z())]), true);
     }
     auto shape = std::make_unique<btBvhTriangleMeshShape>(bin_triangles.get(), true, true);
@@ -260,7 +277,8 @@ void World::Impl::step() {
 void World::Impl::spawn(int id, const Pose& X_WO_in) {
   Body& b = bodies[static_cast<std::size_t>(id)];
   const ModelShape& shape = shapes[static_cast<std::size_t>(b.model)];
-  btRigidBody::btRigidBodyConstructionInfo ci(static_cast<btScalar>(shape.mass), nullptr, shape.compound.get(), shape.local_inertia);
+  btRigidBody::btRigidBodyConstructionInfo ci(static_cast<btScalar>(shape.mass), nullptr, shape.compound.get(),
+                                              shape.local_inertia);
   ci.m_startWorldTransform = to_bt(X_WO_in * shape.X_OB);
   ci.m_friction = static_cast<btScalar>(scene.drop.friction);
   ci.m_restitution = static_cast<btScalar>(scene.drop.restitution);
@@ -291,7 +309,8 @@ int World::Impl::add(int model, const Pose& X_WO_in) {
 }
 
 void World::Impl::remove(int id) {
-  require_input(id >= 0 && static_cast<std::size_t>(id) < bodies.size(), "remove: object id " + std::to_string(id) + ": expected an id below " + std::to_string(bodies.size()));
+  require_input(id >= 0 && static_cast<std::size_t>(id) < bodies.size(),
+                "remove: object id " + std::to_string(id) + ": expected an id below " + std::to_string(bodies.size()));
   Body& b = bodies[static_cast<std::size_t>(id)];
   if (!b.rigid) return;
   b.last_X_WO = X_WO(b);
@@ -300,7 +319,9 @@ void World::Impl::remove(int id) {
     // the settled pile only if those bodies reach it (the settle thaws them then).
     for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
       const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
-      const btCollisionObject* other = manifold.getBody0() == b.rigid.get() ? manifold.getBody1() : manifold.getBody1() == b.rigid.get() ? manifold.getBody0() : nullptr;
+      const btCollisionObject* other = manifold.getBody0() == b.rigid.get()   ? manifold.getBody1()
+                                       : manifold.getBody1() == b.rigid.get() ? manifold.getBody0()
+                                                                              : nullptr;
       if (other == nullptr || other->getUserIndex2() != kKindObject) continue;
       for (int c = 0; c < manifold.getNumContacts(); ++c) {
         if (manifold.getContactPoint(c).getDistance() < 0.002f) {
@@ -399,7 +420,8 @@ std::vector<int> World::Impl::freeze_quiet(const std::vector<int>& movers) {
   // Candidates: quiet bodies. A body resting on one that stays dynamic is no candidate (thaw_disturbed
   // would thaw it at once), which can remove the bodies resting on it in turn: repeat to the end.
   std::vector<char> candidate(bodies.size(), 0);
-  for (const auto& b : bodies) candidate[static_cast<std::size_t>(b.id)] = b.rigid && !b.frozen && !std::binary_search(movers.begin(), movers.end(), b.id);
+  for (const auto& b : bodies)
+    candidate[static_cast<std::size_t>(b.id)] = b.rigid && !b.frozen && !std::binary_search(movers.begin(), movers.end(), b.id);
   std::vector<std::pair<int, int>> rests;  // (upper, lower)
   for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
     const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
@@ -462,7 +484,9 @@ void World::Impl::thaw_threatened() {
   constexpr double kImpactSpeed = 0.5;
   const auto fast = [&](const Body& b) {
     const btRigidBody& r = *b.rigid;
-    return r.getLinearVelocity().length() + r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius > kImpactSpeed;
+    return r.getLinearVelocity().length() +
+               r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius >
+           kImpactSpeed;
   };
   btOverlappingPairCache* cache = broadphase.getOverlappingPairCache();
   std::vector<int> wake;
@@ -588,7 +612,8 @@ SettleReport World::Impl::settle() {
       // Bodies that only rest on the thawed ones move too; one found fast before is not held back again.
       if (!b.rigid || let_go[static_cast<std::size_t>(b.id)]) continue;
       const btRigidBody& r = *b.rigid;
-      const double speed = r.getLinearVelocity().length() + r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius;
+      const double speed = r.getLinearVelocity().length() +
+                           r.getAngularVelocity().length() * shapes[static_cast<std::size_t>(b.model)].bounding_radius;
       if (speed > kConfirmSpeed) {
         let_go[static_cast<std::size_t>(b.id)] = 1;
         quiet = false;
@@ -641,9 +666,11 @@ SettleReport World::Impl::settle() {
       double depth = 0.0;
       for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
         const btPersistentManifold* manifold = dispatcher.getManifoldByIndexInternal(m);
-        for (int c = 0; c < manifold->getNumContacts(); ++c) depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
+        for (int c = 0; c < manifold->getNumContacts(); ++c)
+          depth = std::max(depth, -static_cast<double>(manifold->getContactPoint(c).getDistance()));
       }
-      spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the last window, deepest contact {:.2f} mm", time, moving, 1000.0 * depth);
+      spdlog::trace("sim: settle t = {:.3f} s: {} bodies moved over the last window, deepest contact {:.2f} mm", time, moving,
+                    1000.0 * depth);
     }
     if (movers.empty()) {
       if (!confirmed()) {
@@ -666,7 +693,8 @@ SettleReport World::Impl::settle() {
     if (checked) report.still_moving = movers;
     for (std::size_t i = 0; i < bodies.size() && !checked; ++i) {
       const btRigidBody* r = bodies[i].rigid.get();
-      if (r && (r->getLinearVelocity().length() >= d.settle_linear || r->getAngularVelocity().length() >= d.settle_angular)) report.still_moving.push_back(bodies[i].id);
+      if (r && (r->getLinearVelocity().length() >= d.settle_linear || r->getAngularVelocity().length() >= d.settle_angular))
+        report.still_moving.push_back(bodies[i].id);
     }
     spdlog::warn("sim: {} bodies still moving after {} s", report.still_moving.size(), d.max_time);
   }
@@ -701,9 +729,12 @@ SettleReport World::populate(Rng& rng) {
   require_input(!impl_->populated, scene_label(impl_->scene) + ": populate called twice: expected a fresh World per trial");
   impl_->populated = true;
   switch (impl_->scene.drop.layout) {
-    case LayoutKind::kHeap: return impl_->populate_heap(rng);
-    case LayoutKind::kPaperSim: return impl_->populate_paper_sim(rng);
-    case LayoutKind::kExplicit: return impl_->populate_explicit();
+    case LayoutKind::kHeap:
+      return impl_->populate_heap(rng);
+    case LayoutKind::kPaperSim:
+      return impl_->populate_paper_sim(rng);
+    case LayoutKind::kExplicit:
+      return impl_->populate_explicit();
   }
   return {};
 }
@@ -765,19 +796,23 @@ ContactStats World::contact_stats() const {
 
 int World::hull_vertex_count(int model) const {
   require_input(model >= 0 && static_cast<std::size_t>(model) < impl_->shapes.size(),
-                "hull_vertex_count: model = " + std::to_string(model) + ": expected an index below " + std::to_string(impl_->shapes.size()));
+                "hull_vertex_count: model = " + std::to_string(model) + ": expected an index below " +
+                    std::to_string(impl_->shapes.size()));
   int count = 0;
   for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) {
-    if (child->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE) count += static_cast<const btConvexHullShape&>(*child).getNumPoints();
+    if (child->getShapeType() == CONVEX_HULL_SHAPE_PROXYTYPE)
+      count += static_cast<const btConvexHullShape&>(*child).getNumPoints();
   }
   return count;
 }
 
 int World::primitive_part_count(int model) const {
   require_input(model >= 0 && static_cast<std::size_t>(model) < impl_->shapes.size(),
-                "primitive_part_count: model = " + std::to_string(model) + ": expected an index below " + std::to_string(impl_->shapes.size()));
+                "primitive_part_count: model = " + std::to_string(model) + ": expected an index below " +
+                    std::to_string(impl_->shapes.size()));
   int count = 0;
-  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children) count += child->getShapeType() != CONVEX_HULL_SHAPE_PROXYTYPE ? 1 : 0;
+  for (const auto& child : impl_->shapes[static_cast<std::size_t>(model)].children)
+    count += child->getShapeType() != CONVEX_HULL_SHAPE_PROXYTYPE ? 1 : 0;
   return count;
 }
 

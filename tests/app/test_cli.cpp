@@ -33,7 +33,8 @@ TEST(CliTest, BadInputExitsTwoWithOneLine) {
   testing::internal::CaptureStderr();
   EXPECT_EQ(run({"validate", kScenes + "bad/unknown_key.yaml"}), 2);
   const std::string err = testing::internal::GetCapturedStderr();
-  EXPECT_EQ(err, "binpick: error: " + kScenes + "bad/unknown_key.yaml:3: key 'objects[0].cuont': unknown key (expected one of: model, count)\n");
+  EXPECT_EQ(err, "binpick: error: " + kScenes +
+                     "bad/unknown_key.yaml:3: key 'objects[0].cuont': unknown key (expected one of: model, count)\n");
   EXPECT_EQ(run({"no-such-command"}), 2);
   EXPECT_EQ(run({"validate"}), 2);  // missing argument
   EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);

@@ -31,7 +31,8 @@ TEST(CameraTest, ValidateRejectsAbsurdIntrinsics) {
     K.validate("cam.json");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "cam.json: focal lengths fx, fy must be positive and below 1e6 px, got fx=0.000000 fy=1000.000000");
+    EXPECT_EQ(std::string(e.what()),
+              "cam.json: focal lengths fx, fy must be positive and below 1e6 px, got fx=0.000000 fy=1000.000000");
   }
   K = CameraIntrinsics{};
   K.width = 0;

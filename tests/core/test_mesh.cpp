@@ -55,8 +55,9 @@ TEST(MeshTest, BadFilesGiveClearErrors) {
     (void)load_mesh(dir / "part.xyzq");
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), (dir / "part.xyzq").string() +
-                                         ": unknown mesh format '.xyzq' (expected STL, OBJ, PLY, DAE or another format assimp reads)");
+    EXPECT_EQ(std::string(e.what()),
+              (dir / "part.xyzq").string() +
+                  ": unknown mesh format '.xyzq' (expected STL, OBJ, PLY, DAE or another format assimp reads)");
   }
   std::ofstream(dir / "garbage.stl") << "solid x\n facet normal 0 0 1\n outer loop\n vertex 0 0\nendsolid\n";
   EXPECT_THROW((void)load_mesh(dir / "garbage.stl"), InputError);

@@ -36,8 +36,8 @@ Figures extract_and_print(const fs::path& path, double scale, const ModelExtract
   for (const auto& c : f.model.cylinders) a += c.area;
   f.covered = a / f.model.mesh.area();
   std::printf("  %-28s %6zu tris  %4zu planes  %4zu cylinders  covered %5.1f %%  symmetries %zu%s  box %.1f x %.1f x %.1f mm\n",
-              path.filename().string().c_str(), f.model.mesh.triangles.size(), f.model.planes.size(),
-              f.model.cylinders.size(), 100 * f.covered, f.model.symmetries.size(),
+              path.filename().string().c_str(), f.model.mesh.triangles.size(), f.model.planes.size(), f.model.cylinders.size(),
+              100 * f.covered, f.model.symmetries.size(),
               f.model.continuous_symmetry_axis_O.norm() > 0 ? " + revolution axis" : "",
               2e3 * f.model.boundary_box.half_extents.x(), 2e3 * f.model.boundary_box.half_extents.y(),
               2e3 * f.model.boundary_box.half_extents.z());
@@ -54,7 +54,8 @@ TEST(ModelAssets, TlessPartsGivePlausibleFeatures) {
     EXPECT_LE(f.model.planes.size(), 600u);
     EXPECT_GT(f.covered, 0.6) << "most of the surface is planes or cylinders";
     EXPECT_LE(f.covered, 1.0 + 1e-9);
-    EXPECT_EQ(f.model.pairs.size(), static_cast<std::size_t>(usable_feature_count(f.model) * (usable_feature_count(f.model) - 1)));
+    EXPECT_EQ(f.model.pairs.size(),
+              static_cast<std::size_t>(usable_feature_count(f.model) * (usable_feature_count(f.model) - 1)));
     EXPECT_GT(f.model.diameter, 0.05);
     EXPECT_LT(f.model.diameter, 0.2);
     for (const auto& v : f.model.mesh.vertices) ASSERT_TRUE(f.model.boundary_box.contains(v, 1e-9));
@@ -127,8 +128,9 @@ TEST(ModelAssets, Ariac2020PartsImportOrFailClearly) {
     try {
       mesh = load_mesh(path, 1.0);
     } catch (const InputError& e) {
-      EXPECT_EQ(std::string(e.what()), path.string() + ": assimp could not import the mesh: Collada: Invalid texture, "
-                                                        "no data or file reference given");
+      EXPECT_EQ(std::string(e.what()), path.string() +
+                                           ": assimp could not import the mesh: Collada: Invalid texture, "
+                                           "no data or file reference given");
       continue;
     }
     const ObjectModel m = extract_model(mesh, p);

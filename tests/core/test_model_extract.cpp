@@ -137,8 +137,8 @@ TEST(ModelExtract, PairTableHoldsEveryOrderedPairOfUsableFeatures) {
   for (const auto& pr : m.pairs) {
     EXPECT_FALSE(pr.first == pr.second);
     EXPECT_NE(pr.first.index, 0) << "ignored plane in the table";
-    const double expected = std::acos(std::clamp(
-        m.planes[pr.first.index].normal_O.dot(m.planes[pr.second.index].normal_O), -1.0, 1.0));
+    const double expected =
+        std::acos(std::clamp(m.planes[pr.first.index].normal_O.dot(m.planes[pr.second.index].normal_O), -1.0, 1.0));
     EXPECT_NEAR(pr.angle, expected, 1e-12);
   }
 }
@@ -192,7 +192,7 @@ TEST(ModelExtractBadInput, DegenerateTrianglesAreDroppedWithAWarning) {
   TriangleMesh m = make_box_mesh({0.02, 0.02, 0.02});
   m.vertices.push_back({0.0, -0.02, 0.02});  // midpoint of the edge between vertices 4 and 5
   m.triangles.emplace_back(4, 8, 5);         // collinear: zero area
-  m.triangles.emplace_back(0, 0, 1);       // repeated index
+  m.triangles.emplace_back(0, 0, 1);         // repeated index
   std::vector<std::string> warnings;
   const ObjectModel model = extract_model(m, "slivers.stl", {}, &warnings);
   EXPECT_EQ(model.mesh.triangles.size(), 12u);
@@ -211,9 +211,13 @@ TEST(ModelExtractBadInput, AllTrianglesDegenerate) {
 
 TEST(ModelExtractBadInput, WrongUnitsSuggestTheScale) {
   // A 100 mm part read as metres is 100 m long.
-  EXPECT_EQ(input_error_message([] { extract_model(make_box_mesh({50, 0.01, 0.01}), "part_mm.stl"); }),
+  EXPECT_EQ(input_error_message([] {
+              extract_model(make_box_mesh({50, 0.01, 0.01}), "part_mm.stl");
+            }),
             "part_mm.stl: the part is 100 m across, more than 2 m: wrong units? A mesh in millimetres needs scale: 0.001");
-  EXPECT_EQ(input_error_message([] { extract_model(make_box_mesh({2e-4, 2e-4, 2e-4}), "tiny.stl"); }),
+  EXPECT_EQ(input_error_message([] {
+              extract_model(make_box_mesh({2e-4, 2e-4, 2e-4}), "tiny.stl");
+            }),
             "tiny.stl: the part is 0.0006928 m across, less than 0.001 m: wrong units? A mesh in metres needs scale: 1");
 }
 
@@ -227,8 +231,9 @@ TEST(ModelExtractBadInput, OpenMeshWarnsAndIsNoDynamicBody) {
   EXPECT_EQ(model.planes.size(), 5u) << "still usable for recognition";
   std::string why;
   EXPECT_FALSE(usable_as_dynamic_body(model, &why));
-  EXPECT_EQ(why, "open.stl: mesh is not watertight and the model has no convex parts: it cannot be a dynamic body "
-                 "(add convex_parts to the model file)");
+  EXPECT_EQ(why,
+            "open.stl: mesh is not watertight and the model has no convex parts: it cannot be a dynamic body "
+            "(add convex_parts to the model file)");
   model.convex_parts.push_back(make_box_mesh({0.02, 0.015, 0.01}));
   EXPECT_TRUE(usable_as_dynamic_body(model, &why));
   EXPECT_EQ(why, "");

@@ -220,8 +220,7 @@ TEST(ModelIoBadInput, MissingMesh) {
 
 TEST(ModelIoBadInput, OverrideMatchingNothing) {
   EXPECT_EQ(input_error_message([] { load_model(kData / "bad_override.yaml"); }),
-            (kData / "bad_override.yaml").string() +
-                ": plane_overrides[0]: no extracted plane has normal [0.6, 0.8, 0]");
+            (kData / "bad_override.yaml").string() + ": plane_overrides[0]: no extracted plane has normal [0.6, 0.8, 0]");
 }
 
 TEST(ModelIoBadInput, JawOpeningSmallerThanTheContactDistance) {

@@ -21,8 +21,8 @@ TEST(SceneTest, GoodFileParses) {
   EXPECT_EQ(s.objects[0].count, 3);
   EXPECT_EQ(s.camera.intrinsics.width, 320);
   EXPECT_DOUBLE_EQ(s.camera.intrinsics.cx, 159.5);  // image centre by default
-  EXPECT_FALSE(s.sensor.shadow);                     // ideal preset ...
-  EXPECT_TRUE(s.sensor.axial_noise);                 // ... with one effect switched back on
+  EXPECT_FALSE(s.sensor.shadow);                    // ideal preset ...
+  EXPECT_TRUE(s.sensor.axial_noise);                // ... with one effect switched back on
   EXPECT_EQ(s.drop.layout, LayoutKind::kExplicit);
   ASSERT_EQ(s.drop.placed.size(), 1u);
   EXPECT_NEAR(s.drop.placed[0].X_WO.translation().z(), 0.05, 1e-12);
@@ -76,7 +76,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"low_above_high.yaml", ":5: key 'recognition.low_threshold': must not exceed high_threshold (3)"},
         BadScene{"no_objects.yaml", ":1: key 'objects': missing (expected a list of {model, count})"},
         BadScene{"invalid_yaml.yaml", ":3: invalid YAML: end of map flow not found"},
-        BadScene{"bad_condition.yaml", ":4: key 'planning.condition': expected one of: known, detected, detected+possible, got 'everything'"},
+        BadScene{"bad_condition.yaml",
+                 ":4: key 'planning.condition': expected one of: known, detected, detected+possible, got 'everything'"},
         BadScene{"camera_in_bin.yaml", ":4: key 'camera.position': the camera must be above the bin rim (z > 0.2 m)"},
         BadScene{"coarse_samples.yaml", ":4: key 'planning.sample_step': value 0.01 out of range [0.0001, 0.002]"},
         BadScene{"negative_seed.yaml", ":3: key 'seed': expected a non-negative integer, got '-3'"},
@@ -110,9 +111,7 @@ TEST(SceneTest, BinScaleWithoutMeshIsRejected) {
   }
 }
 
-TEST(SceneTest, MissingSceneFile) {
-  EXPECT_THROW((void)load_scene(kDir + "nope.yaml"), InputError);
-}
+TEST(SceneTest, MissingSceneFile) { EXPECT_THROW((void)load_scene(kDir + "nope.yaml"), InputError); }
 
 TEST(SceneTest, PresetsSwitchEffects) {
   const SensorParams ideal = sensor_preset(SensorPreset::kIdeal);

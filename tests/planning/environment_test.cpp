@@ -59,9 +59,9 @@ TEST(BuildEnvironment, PossibleObjectsCentredInADetectedBoxAreDropped) {
 TEST(BuildEnvironment, BinBoxesEncloseTheInnerVolume) {
   const auto bin = bin_boxes(BinParams{});
   ASSERT_EQ(bin.size(), 5u);
-  EXPECT_TRUE(bin[0].box_W.contains({0.2, 0.15, -0.005}));   // floor under a corner
+  EXPECT_TRUE(bin[0].box_W.contains({0.2, 0.15, -0.005}));  // floor under a corner
   EXPECT_FALSE(bin[0].box_W.contains({0.0, 0.0, 0.0005}));
-  EXPECT_TRUE(bin[2].box_W.contains({0.205, 0.0, 0.19}));    // +x wall near the rim
+  EXPECT_TRUE(bin[2].box_W.contains({0.205, 0.0, 0.19}));  // +x wall near the rim
   EXPECT_FALSE(bin[2].box_W.contains({0.199, 0.0, 0.1}));
   EXPECT_TRUE(bin[4].box_W.contains({0.0, 0.155, 0.1}));
 }
@@ -69,8 +69,7 @@ TEST(BuildEnvironment, BinBoxesEncloseTheInnerVolume) {
 TEST(BuildEnvironment, BadPoseIsRejected) {
   testing::Fig16 s;
   s.possible[0].X_WO_representatives[0].linear() *= 2.0;
-  EXPECT_THROW((void)build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{}),
-               InputError);
+  EXPECT_THROW((void)build_environment(s.models, s.detected, s.possible, Condition::kDetectedPossible, BinParams{}), InputError);
   EXPECT_NO_THROW((void)build_environment(s.models, s.detected, s.possible, Condition::kDetected, BinParams{}));
 }
 

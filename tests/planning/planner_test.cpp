@@ -55,8 +55,7 @@ TEST(PlanPick, Fig16DetectedOnlyPicksTheBlockedObject) {
 
 TEST(PlanPick, Fig16KnownConditionAlsoAvoidsObject3) {
   Fig16 s;
-  const Environment env =
-      build_environment(s.models, s.detected, s.possible, Condition::kKnown, BinParams{}, s.known);
+  const Environment env = build_environment(s.models, s.detected, s.possible, Condition::kKnown, BinParams{}, s.known);
   const PickPlan plan = plan_pick(s.models, s.detected, env, gripper_only(), nullptr);
   ASSERT_TRUE(plan.found);
   EXPECT_EQ(plan.target, 1);

@@ -52,8 +52,9 @@ class UrdfFiles : public ::testing::Test {
 };
 
 TEST_F(UrdfFiles, MinimalChainLoads) {
-  const fs::path p = write("<link name=\"a\"/><link name=\"b\"><collision><geometry><box size=\"0.1 0.2 0.3\"/></geometry></collision></link>" +
-                           joint("j", "a", "b"));
+  const fs::path p =
+      write("<link name=\"a\"/><link name=\"b\"><collision><geometry><box size=\"0.1 0.2 0.3\"/></geometry></collision></link>" +
+            joint("j", "a", "b"));
   const RobotModel r = load_robot_urdf(p);
   EXPECT_EQ(r.dof(), 1);
   ASSERT_EQ(r.links.size(), 2u);
@@ -64,20 +65,22 @@ TEST_F(UrdfFiles, MinimalChainLoads) {
 }
 
 TEST_F(UrdfFiles, CycleIsRejected) {
-  EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>" + joint("j1", "a", "b") +
-                     joint("j2", "b", "c") + joint("j3", "c", "b")),
+  EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>" + joint("j1", "a", "b") + joint("j2", "b", "c") +
+                     joint("j3", "c", "b")),
             "the joints form a cycle: b -> c -> b");
 }
 
 TEST_F(UrdfFiles, MissingMeshIsRejected) {
   EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"><collision><geometry><mesh filename=\"meshes/nope.stl\"/>"
-                     "</geometry></collision></link>" + joint("j", "a", "b")),
+                     "</geometry></collision></link>" +
+                     joint("j", "a", "b")),
             "link 'b' <collision>: mesh file '" + (dir / "meshes/nope.stl").string() + "' does not exist");
 }
 
 TEST_F(UrdfFiles, UnknownPackageIsRejected) {
   EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"><collision><geometry><mesh filename=\"package://nopkg/m.stl\"/>"
-                     "</geometry></collision></link>" + joint("j", "a", "b")),
+                     "</geometry></collision></link>" +
+                     joint("j", "a", "b")),
             "link 'b' <collision>: package 'nopkg' of mesh 'package://nopkg/m.stl' is unknown (no such ancestor "
             "folder; pass its folder in package_dirs)");
 }
@@ -98,8 +101,8 @@ TEST_F(UrdfFiles, TwoRootsAreRejected) {
 }
 
 TEST_F(UrdfFiles, TwoParentsAreRejected) {
-  EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>" + joint("j1", "a", "c") +
-                     joint("j2", "b", "c") + joint("j3", "a", "b")),
+  EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"/><link name=\"c\"/>" + joint("j1", "a", "c") + joint("j2", "b", "c") +
+                     joint("j3", "a", "b")),
             "link 'c' is the child of two joints ('j1', 'j2')");
 }
 
@@ -108,10 +111,12 @@ TEST_F(UrdfFiles, LocaleFormattedNumbersAreRejected) {
                      joint("j", "a", "b", "<limit lower=\"-0,5\" upper=\"0,5\" effort=\"1\" velocity=\"1\"/>")),
             "joint 'j' <limit> attribute 'lower': '-0,5' is not 1 number in plain C format (decimal point '.', "
             "spaces between)");
-  EXPECT_EQ(error_of("<link name=\"a\"/><link name=\"b\"><collision><origin xyz=\"0,1 0 0\"/><geometry><box size=\"0.1 0.1 0.1\"/>"
-                     "</geometry></collision></link>" + joint("j", "a", "b")),
-            "link 'b' <collision> <origin> attribute 'xyz': '0,1 0 0' is not 3 numbers in plain C format (decimal "
-            "point '.', spaces between)");
+  EXPECT_EQ(
+      error_of("<link name=\"a\"/><link name=\"b\"><collision><origin xyz=\"0,1 0 0\"/><geometry><box size=\"0.1 0.1 0.1\"/>"
+               "</geometry></collision></link>" +
+               joint("j", "a", "b")),
+      "link 'b' <collision> <origin> attribute 'xyz': '0,1 0 0' is not 3 numbers in plain C format (decimal "
+      "point '.', spaces between)");
 }
 
 TEST_F(UrdfFiles, OtherMalformedInputs) {

@@ -45,16 +45,15 @@ TEST(Evaluate, CountsCorrectAndFalseDetectionsAndTheCurve) {
   const std::vector<ObjectModel> models{make_l_block_model()};
   const double d = models[0].diameter;
   std::vector<GroundTruthObject> gt;
-  for (int i = 0; i < 4; ++i)
-    gt.push_back({i, 0, make_pose(rot({0, 0, 1}, 0.3 * i), {0.2 * i, 0.0, 0.05}), i == 3 ? 0.2 : 0.9});
+  for (int i = 0; i < 4; ++i) gt.push_back({i, 0, make_pose(rot({0, 0, 1}, 0.3 * i), {0.2 * i, 0.0, 0.05}), i == 3 ? 0.2 : 0.9});
   Pose near0 = gt[0].X_WO;
   near0.translation() += Eigen::Vector3d(0.05 * d, 0, 0);  // within 0.1 d
   Pose off1 = gt[1].X_WO;
-  off1.translation() += Eigen::Vector3d(0.2 * d, 0, 0);    // a false detection
+  off1.translation() += Eigen::Vector3d(0.2 * d, 0, 0);  // a false detection
   const RecognitionResult r = detections({near0, off1, gt[2].X_WO, gt[2].X_WO}, {9, 7, 5, 3});
   const EvaluationResult e = evaluate(models, r, gt);
   EXPECT_EQ(e.detections, 4);
-  EXPECT_EQ(e.correct, 2);            // objects 0 and 2; the duplicate on object 2 is false
+  EXPECT_EQ(e.correct, 2);  // objects 0 and 2; the duplicate on object 2 is false
   EXPECT_EQ(e.false_detections, 2);
   EXPECT_DOUBLE_EQ(e.precision, 0.5);
   EXPECT_DOUBLE_EQ(e.recall_all, 0.5);

@@ -76,7 +76,8 @@ TEST(NearSymmetries, ExactSymmetryIsNoneAndAPlateWithAnOffCentreTabHasOne) {
 
 TEST(NearSymmetries, DistinctScorePrefersTheTruePoseOverItsTwin) {
   ObjectModel plate = testing::make_box_model({0.06, 0.03, 0.005}, false);
-  plate.mesh.append(make_box_mesh({0.005, 0.005, 0.005}).transformed(testing::make_pose(Eigen::Matrix3d::Identity(), {0.03, 0.0, 0.01})));
+  plate.mesh.append(
+      make_box_mesh({0.005, 0.005, 0.005}).transformed(testing::make_pose(Eigen::Matrix3d::Identity(), {0.03, 0.0, 0.01})));
   const auto flips = near_symmetries(plate, sample_surface(plate, 0.004), sample_surface(plate, 0.0015), 0.0025, 0.6);
   ASSERT_FALSE(flips.empty());
   // The plate lying flat under the camera, tab up; the image is ray-cast from the plate and the tab.
@@ -106,10 +107,12 @@ TEST(DepthSupport, SampleRoundedAcrossAnEdgeIsNotSeenThrough) {
   const CameraIntrinsics K;
   const DepthImage depth = test::render(scene, K);
   const SurfaceSamples s = sample_surface(box, 0.004);
-  const DepthSupport shifted = depth_support(s, testing::make_pose(Eigen::Matrix3d::Identity(), {0.0009, 0.0, 0.95}), depth, K, 0.004, 0.005);
+  const DepthSupport shifted =
+      depth_support(s, testing::make_pose(Eigen::Matrix3d::Identity(), {0.0009, 0.0, 0.95}), depth, K, 0.004, 0.005);
   EXPECT_EQ(shifted.through, 0);
   // Shifted by a centimetre the image really sees the floor where the box would be.
-  const DepthSupport far = depth_support(s, testing::make_pose(Eigen::Matrix3d::Identity(), {0.01, 0.0, 0.95}), depth, K, 0.004, 0.005);
+  const DepthSupport far =
+      depth_support(s, testing::make_pose(Eigen::Matrix3d::Identity(), {0.01, 0.0, 0.95}), depth, K, 0.004, 0.005);
   EXPECT_GT(far.through, 10);
 }
 

@@ -53,8 +53,7 @@ TEST(FeaturesBinning, FullResolutionLabelsLieOnTheirSurfaceAndAreCounted) {
     }
   }
   for (std::size_t p = 0; p < f.planes.size(); ++p) EXPECT_EQ(f.planes[p].pixel_count, count[p]);
-  for (std::size_t c = 0; c < f.cylinders.size(); ++c)
-    EXPECT_EQ(f.cylinders[c].pixel_count, count[f.planes.size() + c]);
+  for (std::size_t c = 0; c < f.cylinders.size(); ++c) EXPECT_EQ(f.cylinders[c].pixel_count, count[f.planes.size() + c]);
   // The floor and the three faces cover almost every pixel: binning loses only edge pixels.
   EXPECT_GT(labelled, static_cast<int>(0.97 * K.width * K.height));
 }
@@ -147,8 +146,8 @@ TEST(FeaturesBinning, StreamedBinnedNormalsEqualBinningTheFullResolutionNormals)
   // exactly what binning the stored full-resolution normals gives.
   const CameraIntrinsics K;
   RaycastScene scene;
-  scene.boxes.push_back(Box{rot(Vector3d(1, -1, 0.5).normalized(), 40.0 * kDeg), Vector3d(-0.03, 0.02, 0.93),
-                            Vector3d(0.035, 0.02, 0.015)});
+  scene.boxes.push_back(
+      Box{rot(Vector3d(1, -1, 0.5).normalized(), 40.0 * kDeg), Vector3d(-0.03, 0.02, 0.93), Vector3d(0.035, 0.02, 0.015)});
   scene.planes.push_back(InfinitePlane{Vector3d(0, 0, -1), -1.0});
   Rng rng = make_rng(7, 0, "binned-normals-test");
   DepthImage depth = render(scene, K, 0.0005, &rng);

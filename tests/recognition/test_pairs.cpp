@@ -48,8 +48,8 @@ TEST(FoldSymmetry, SymmetricRotationsShareOneRepresentative) {
   const Eigen::Matrix3d canonical = fold_symmetry(R, cube.symmetries);
   for (const auto& S : cube.symmetries) EXPECT_LT(rotation_angle(fold_symmetry(R * S, cube.symmetries), canonical), 1e-6);
   // The canonical one is the closest to the identity of the orbit.
-  for (const auto& S : cube.symmetries) EXPECT_LE(rotation_angle(Eigen::Matrix3d::Identity(), canonical),
-                                                  rotation_angle(Eigen::Matrix3d::Identity(), R * S) + 1e-12);
+  for (const auto& S : cube.symmetries)
+    EXPECT_LE(rotation_angle(Eigen::Matrix3d::Identity(), canonical), rotation_angle(Eigen::Matrix3d::Identity(), R * S) + 1e-12);
   EXPECT_LT(symmetric_rotation_angle(R, R * cube.symmetries[5], cube.symmetries), 1e-6);
 }
 

@@ -101,7 +101,8 @@ TEST(RecognizeFeatures, TwoVisibleFacesGiveAPossibleObjectNearTheTruth) {
   // The two patches are partly hidden: shorter along their common edge.
   for (std::size_t k = scene.features.planes.size() - 2; k < scene.features.planes.size(); ++k) {
     auto& p = scene.features.planes[k];
-    const Eigen::Vector3d edge = (scene.features.planes.end()[-2].normal_C.cross(scene.features.planes.end()[-1].normal_C)).normalized();
+    const Eigen::Vector3d edge =
+        (scene.features.planes.end()[-2].normal_C.cross(scene.features.planes.end()[-1].normal_C)).normalized();
     double& h = std::abs(p.rect_axis_u_C.dot(edge)) > 0.9 ? p.rect_half_u : p.rect_half_v;
     h *= 0.5;
     p.area *= 0.5;

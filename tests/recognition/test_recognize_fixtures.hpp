@@ -15,9 +15,8 @@
 
 namespace binpick::recognition::testing {
 
-inline PlanarFeature make_face(const Eigen::Vector3d& n, const Eigen::Vector3d& rect_center, const Eigen::Vector3d& u,
-                               double hu, double hv, double area = -1.0,
-                               const Eigen::Vector3d& centroid = Eigen::Vector3d::Constant(NAN)) {
+inline PlanarFeature make_face(const Eigen::Vector3d& n, const Eigen::Vector3d& rect_center, const Eigen::Vector3d& u, double hu,
+                               double hv, double area = -1.0, const Eigen::Vector3d& centroid = Eigen::Vector3d::Constant(NAN)) {
   PlanarFeature f;
   f.normal_O = n.normalized();
   f.offset = f.normal_O.dot(rect_center);
@@ -90,16 +89,16 @@ inline ObjectModel make_l_block_model() {
   m.name = "l_block";
   const double front_area = 0.04 * 0.05 + 0.06 * 0.02;
   const V front_centroid_xz((-0.03 * 0.002 + 0.02 * 0.0012) / front_area, 0.0, (0.005 * 0.002 - 0.01 * 0.0012) / front_area);
-  m.planes = {make_face(-V::UnitZ(), V(0, 0, -0.02), V::UnitX(), 0.05, 0.03),               // bottom
-              make_face(V::UnitZ(), V(-0.03, 0, 0.03), V::UnitX(), 0.02, 0.03),              // top, tall part
-              make_face(V::UnitZ(), V(0.02, 0, 0.0), V::UnitX(), 0.03, 0.03),                // top, short part
-              make_face(-V::UnitX(), V(-0.05, 0, 0.005), V::UnitZ(), 0.025, 0.03),           // left end
-              make_face(V::UnitX(), V(-0.01, 0, 0.015), V::UnitZ(), 0.015, 0.03),            // riser
-              make_face(V::UnitX(), V(0.05, 0, -0.01), V::UnitZ(), 0.01, 0.03),              // right end
+  m.planes = {make_face(-V::UnitZ(), V(0, 0, -0.02), V::UnitX(), 0.05, 0.03),       // bottom
+              make_face(V::UnitZ(), V(-0.03, 0, 0.03), V::UnitX(), 0.02, 0.03),     // top, tall part
+              make_face(V::UnitZ(), V(0.02, 0, 0.0), V::UnitX(), 0.03, 0.03),       // top, short part
+              make_face(-V::UnitX(), V(-0.05, 0, 0.005), V::UnitZ(), 0.025, 0.03),  // left end
+              make_face(V::UnitX(), V(-0.01, 0, 0.015), V::UnitZ(), 0.015, 0.03),   // riser
+              make_face(V::UnitX(), V(0.05, 0, -0.01), V::UnitZ(), 0.01, 0.03),     // right end
               make_face(-V::UnitY(), V(0, -0.03, 0.005), V::UnitX(), 0.05, 0.025, front_area,
-                        V(front_centroid_xz.x(), -0.03, front_centroid_xz.z())),             // front (L)
+                        V(front_centroid_xz.x(), -0.03, front_centroid_xz.z())),  // front (L)
               make_face(V::UnitY(), V(0, 0.03, 0.005), V::UnitX(), 0.05, 0.025, front_area,
-                        V(front_centroid_xz.x(), 0.03, front_centroid_xz.z()))};             // back (L)
+                        V(front_centroid_xz.x(), 0.03, front_centroid_xz.z()))};  // back (L)
   TriangleMesh tall = make_box_mesh(V(0.02, 0.03, 0.025));
   Pose X = Pose::Identity();
   X.translation() = V(-0.03, 0, 0.005);

@@ -43,8 +43,8 @@ TEST(RecognizeRendered, TiltedBoxesOnAFloorAreDetected) {
   params.low_threshold = 1;
   const RecognitionResult r1 = recognize(models, depth, camera, params);
   const EvaluationResult e1 = evaluate(models, r1, gt);
-  std::printf("low_threshold 1: detected %d possible %d undetected covered %d/%d\n", r1.stats.detected,
-              r1.stats.possible, e1.undetected_covered, e1.undetected);
+  std::printf("low_threshold 1: detected %d possible %d undetected covered %d/%d\n", r1.stats.detected, r1.stats.possible,
+              e1.undetected_covered, e1.undetected);
   EXPECT_EQ(e1.correct, e.correct);
   EXPECT_EQ(e1.undetected_covered, e1.undetected);
   for (const auto& o : e.objects) {

@@ -52,7 +52,8 @@ TEST_F(Rivals, TwoSingleFacePosesTheWorseGivesWay) {
 }
 
 TEST_F(Rivals, WithinTheMarginBothStay) {
-  const std::vector<RivalPose> poses{pose(0.0, true, 100.0, cells(0, 30)), pose(M_PI, true, 100.0 - 0.9 * params.margin, cells(0, 30))};
+  const std::vector<RivalPose> poses{pose(0.0, true, 100.0, cells(0, 30)),
+                                     pose(M_PI, true, 100.0 - 0.9 * params.margin, cells(0, 30))};
   EXPECT_EQ(beaten_rivals(poses, models, params), (std::vector<char>{0, 0}));
 }
 
@@ -74,7 +75,8 @@ TEST_F(Rivals, PosesWithoutConfirmedCellsAreNotRivals) {
 }
 
 TEST_F(Rivals, NearlyTheSamePoseOrAnotherModelIsNotARival) {
-  const std::vector<RivalPose> same{pose(0.0, true, 10.0, cells(0, 30)), pose(0.5 * params.min_angle, false, 100.0, cells(0, 30))};
+  const std::vector<RivalPose> same{pose(0.0, true, 10.0, cells(0, 30)),
+                                    pose(0.5 * params.min_angle, false, 100.0, cells(0, 30))};
   EXPECT_EQ(beaten_rivals(same, models, params), (std::vector<char>{0, 0}));
   models.push_back(models[0]);
   std::vector<RivalPose> other{pose(0.0, true, 10.0, cells(0, 30)), pose(M_PI, false, 100.0, cells(0, 30))};

@@ -87,7 +87,8 @@ TEST(SamplesForSearch, VectorBuildsKeepTheSamplesThePortableLoopKeeps) {
   for (int trial = 0; trial < 300; ++trial) {
     const Pose X = testing::make_pose(testing::rot(random_unit(rng), M_PI * uniform01(rng)),
                                       {0.2 * standard_normal(rng), 0.2 * standard_normal(rng), 0.9 + 0.1 * standard_normal(rng)});
-    const Eigen::Vector3d centre = trial % 2 ? Eigen::Vector3d(X.translation() + 0.02 * random_unit(rng)) : Eigen::Vector3d::Zero();
+    const Eigen::Vector3d centre =
+        trial % 2 ? Eigen::Vector3d(X.translation() + 0.02 * random_unit(rng)) : Eigen::Vector3d::Zero();
     const double max_turn = trial % 3 == 0 ? 0.0 : 0.3 * uniform01(rng);
     const double max_shift = trial % 7 == 0 ? 1.0 : 0.05 * uniform01(rng);  // some larger than the distance
     for (const SurfaceSamples& s : sets) {
@@ -100,8 +101,8 @@ TEST(SamplesForSearch, VectorBuildsKeepTheSamplesThePortableLoopKeeps) {
         if (static_cast<int>(level) > static_cast<int>(offered)) continue;
         detail::ScopedSimdCap cap(level);
         const SurfaceSamples got = samples_for_search(s, X, centre, max_turn, max_shift);
-        mismatches += got.p_O != want.p_O || got.n_O != want.n_O || got.groups.size() != want.groups.size() ||
-                      got.columns != want.columns;
+        mismatches +=
+            got.p_O != want.p_O || got.n_O != want.n_O || got.groups.size() != want.groups.size() || got.columns != want.columns;
         ++compared;
       }
       kept += static_cast<long long>(want.p_O.size());

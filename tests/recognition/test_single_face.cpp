@@ -20,7 +20,8 @@ TEST(FacePoses, IgnoredFaceStillGivesItsPoses) {
   const std::vector<Pose> poses = face_poses(box, 0, testing::scene_plane_of(box.planes[0], X_CO), 0.8, 0.004);
   ASSERT_EQ(poses.size(), 2u);
   double best = 10.0;
-  for (const Pose& X : poses) best = std::min(best, rotation_angle(X.linear(), X_CO.linear()) + (X.translation() - X_CO.translation()).norm());
+  for (const Pose& X : poses)
+    best = std::min(best, rotation_angle(X.linear(), X_CO.linear()) + (X.translation() - X_CO.translation()).norm());
   EXPECT_LT(best, 1e-9);
 }
 

@@ -205,7 +205,8 @@ TEST(DepthSupport, MatchesThePlainFormOnRandomPosesHolesAndImageBorders) {
   int through = 0, partial = 0;
   for (int trial = 0; trial < 300; ++trial) {
     // Poses near the box, across the image (partly outside it), and some behind the camera.
-    const Eigen::Vector3d c(0.8 * (uniform01(rng) - 0.5), 0.6 * (uniform01(rng) - 0.5), trial % 50 == 0 ? -0.02 : 0.9 + 0.1 * uniform01(rng));
+    const Eigen::Vector3d c(0.8 * (uniform01(rng) - 0.5), 0.6 * (uniform01(rng) - 0.5),
+                            trial % 50 == 0 ? -0.02 : 0.9 + 0.1 * uniform01(rng));
     const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
     const Pose X = testing::make_pose(testing::rot(axis, M_PI * uniform01(rng)), c);
     const DepthSupport want = reference_support(s, X, depth, K, 0.004, 0.005);
@@ -271,9 +272,10 @@ TEST(DepthSupport, VectorBuildsMatchThePortablePathBitForBit) {
   scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
   Rng rng(31);
   for (int b = 0; b < 12; ++b)
-    scene.boxes.push_back({testing::rot(Eigen::Vector3d(standard_normal(rng), standard_normal(rng), standard_normal(rng)), uniform01(rng)),
-                           Eigen::Vector3d(0.5 * (uniform01(rng) - 0.5), 0.4 * (uniform01(rng) - 0.5), 0.93 + 0.04 * uniform01(rng)),
-                           Eigen::Vector3d(0.04, 0.03, 0.02)});
+    scene.boxes.push_back(
+        {testing::rot(Eigen::Vector3d(standard_normal(rng), standard_normal(rng), standard_normal(rng)), uniform01(rng)),
+         Eigen::Vector3d(0.5 * (uniform01(rng) - 0.5), 0.4 * (uniform01(rng) - 0.5), 0.93 + 0.04 * uniform01(rng)),
+         Eigen::Vector3d(0.04, 0.03, 0.02)});
   const CameraIntrinsics K;
   DepthImage depth = test::render(scene, K);
   for (int k = 0; k < 5000; ++k)
@@ -287,8 +289,8 @@ TEST(DepthSupport, VectorBuildsMatchThePortablePathBitForBit) {
     ungrouped.groups.clear();
     sets.push_back(ungrouped);
     // A search's subset: odd runs between the skipped samples.
-    sets.push_back(samples_for_search(all, testing::make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.95}), Eigen::Vector3d::Zero(),
-                                      0.1, 0.01));
+    sets.push_back(samples_for_search(all, testing::make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.95}),
+                                      Eigen::Vector3d::Zero(), 0.1, 0.01));
   }
   for (const std::size_t n : {0, 1, 3, 5, 7, 8, 9, 15, 17, 63, 65, 129}) {
     SurfaceSamples prefix;
@@ -305,7 +307,8 @@ TEST(DepthSupport, VectorBuildsMatchThePortablePathBitForBit) {
   sets.emplace_back();  // no samples, never grouped
   long long mismatches = 0, inliers = 0, through = 0, outside = 0, compared = 0;
   for (int trial = 0; trial < 400; ++trial) {
-    const Eigen::Vector3d c(0.9 * (uniform01(rng) - 0.5), 0.7 * (uniform01(rng) - 0.5), trial % 40 == 0 ? 0.01 : 0.9 + 0.1 * uniform01(rng));
+    const Eigen::Vector3d c(0.9 * (uniform01(rng) - 0.5), 0.7 * (uniform01(rng) - 0.5),
+                            trial % 40 == 0 ? 0.01 : 0.9 + 0.1 * uniform01(rng));
     const Eigen::Vector3d axis(standard_normal(rng), standard_normal(rng), standard_normal(rng));
     const Pose X = testing::make_pose(testing::rot(axis, M_PI * uniform01(rng)), c);
     const bool keep = trial % 3 != 0;

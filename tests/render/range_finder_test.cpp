@@ -204,7 +204,7 @@ TEST(RangeFinder, VisibilityCountsOcclusionAgainstAnUnoccludedRender) {
   const int box = rf.add_mesh(make_box_mesh({0.04, 0.04, 0.01}));
   const Pose X_WC = camera_above(1.0);
   const Pose lower = pose_from_xyz_rpy({-0.1, 0.0, 0.01}, {0, 0, 0});
-  const Pose upper = pose_from_xyz_rpy({-0.06, 0.0, 0.05}, {0, 0, 0});  // covers the +x half of `lower`
+  const Pose upper = pose_from_xyz_rpy({-0.06, 0.0, 0.05}, {0, 0, 0});    // covers the +x half of `lower`
   const Pose alone = pose_from_xyz_rpy({0.1, 0.05, 0.011}, {0, 0, 0.3});  // 1 mm clear: no z-fight with the floor
   const Pose buried = pose_from_xyz_rpy({0.1, -0.08, -0.05}, {0, 0, 0});  // below the floor
   const std::vector<RenderInstance> inst = {{box, 1, lower}, {box, 2, upper}, {box, 3, alone}, {box, 4, buried}};

@@ -26,8 +26,7 @@ TriangleMesh plane_slab() {
 }
 
 bool same_bits(const DepthImage& a, const DepthImage& b) {
-  return a.depth.size() == b.depth.size() &&
-         std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) == 0;
+  return a.depth.size() == b.depth.size() && std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) == 0;
 }
 
 struct Stats {
@@ -368,7 +367,8 @@ TEST(SensorModel, SameSeedSameImageDifferentSeedDifferentImage) {
   const int box = rf.add_mesh(make_box_mesh({0.04, 0.03, 0.02}));
   std::vector<RenderInstance> inst;
   for (int k = 0; k < 5; ++k)
-    inst.push_back({box, k + 1, pose_from_xyz_rpy({-0.12 + 0.06 * k, 0.02 * k - 0.04, 0.03 + 0.01 * k}, {0.3 * k, 0.2, 0.5 * k})});
+    inst.push_back(
+        {box, k + 1, pose_from_xyz_rpy({-0.12 + 0.06 * k, 0.02 * k - 0.04, 0.03 + 0.01 * k}, {0.3 * k, 0.2, 0.5 * k})});
   const Pose X_WC = camera_above();
   const Frame f = rf.render(inst, X_WC);
   const SensorParams p;  // light-section defaults: every effect on

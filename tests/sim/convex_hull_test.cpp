@@ -45,7 +45,9 @@ TEST(PhysicsParts, NoPartsAndDecompositionOffNamesTheModel) {
     (void)physics_parts(m, false);
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_STREQ(e.what(), "model 'bracket' (models/bracket/bracket.yaml): no convex_parts and drop.decompose is off: expected convex parts in the model or decomposition enabled");
+    EXPECT_STREQ(e.what(),
+                 "model 'bracket' (models/bracket/bracket.yaml): no convex_parts and drop.decompose is off: expected convex "
+                 "parts in the model or decomposition enabled");
   }
 }
 
@@ -58,9 +60,9 @@ TEST(PhysicsParts, FlatConvexPartIsRejected) {
 TEST(Decomposition, ConcaveUShapeSplitsIntoSeveralParts) {
   // A U of three boxes welded into one closed surface is not convex: its hull is much larger.
   // A U of 2 cm voxels: a closed, non-convex surface whose hull is much larger.
-  const TriangleMesh u = sim_test::make_voxel_mesh({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {0, 0, 1}, {0, 0, 2},
-                                                    {0, 0, 3}, {4, 0, 1}, {4, 0, 2}, {4, 0, 3}},
-                                                   0.02);
+  const TriangleMesh u = sim_test::make_voxel_mesh(
+      {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {4, 0, 0}, {0, 0, 1}, {0, 0, 2}, {0, 0, 3}, {4, 0, 1}, {4, 0, 2}, {4, 0, 3}},
+      0.02);
   ASSERT_TRUE(u.is_watertight());
   const std::vector<TriangleMesh> parts = decompose_convex(u, "u-shape");
   ASSERT_FALSE(parts.empty());

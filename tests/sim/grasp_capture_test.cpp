@@ -31,7 +31,7 @@ TEST_F(GraspCapture, AlongJawTolerance) {
 }
 
 TEST_F(GraspCapture, AcrossJawTolerance) {
-  EXPECT_TRUE(evaluate_capture(model, X_WO, grasp_at({0.006, 0, 0.006}), 0.06, gripper).captured);  // 8.5 mm
+  EXPECT_TRUE(evaluate_capture(model, X_WO, grasp_at({0.006, 0, 0.006}), 0.06, gripper).captured);   // 8.5 mm
   EXPECT_FALSE(evaluate_capture(model, X_WO, grasp_at({0.008, 0, 0.008}), 0.06, gripper).captured);  // 11.3 mm
 }
 

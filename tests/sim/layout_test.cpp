@@ -16,7 +16,8 @@ struct TopView {
 TopView top_view(const ObjectModel& model, const Pose& X_WO) {
   TopView v{Eigen::Vector2d::Constant(1e9), Eigen::Vector2d::Constant(-1e9)};
   for (int c = 0; c < 8; ++c) {
-    const Eigen::Vector3d corner((c & 1 ? 1 : -1) * model.boundary_box.half_extents.x(), (c & 2 ? 1 : -1) * model.boundary_box.half_extents.y(),
+    const Eigen::Vector3d corner((c & 1 ? 1 : -1) * model.boundary_box.half_extents.x(),
+                                 (c & 2 ? 1 : -1) * model.boundary_box.half_extents.y(),
                                  (c & 4 ? 1 : -1) * model.boundary_box.half_extents.z());
     const Eigen::Vector3d p = X_WO * (model.boundary_box.X_AB * corner);
     v.lo = v.lo.cwiseMin(p.head<2>());
@@ -53,8 +54,8 @@ TEST(Layout, PaperSimLaysTwentyObjectsApartOnTheFloor) {
     EXPECT_TRUE(w.support_graph().empty());
     for (std::size_t i = 0; i < views.size(); ++i) {
       for (std::size_t j = i + 1; j < views.size(); ++j) {
-        const bool overlap = views[i].lo.x() < views[j].hi.x() && views[j].lo.x() < views[i].hi.x() && views[i].lo.y() < views[j].hi.y() &&
-                             views[j].lo.y() < views[i].hi.y();
+        const bool overlap = views[i].lo.x() < views[j].hi.x() && views[j].lo.x() < views[i].hi.x() &&
+                             views[i].lo.y() < views[j].hi.y() && views[j].lo.y() < views[i].hi.y();
         EXPECT_FALSE(overlap) << model.name << ": objects " << i << " and " << j << " overlap in top view";
       }
     }

@@ -15,11 +15,13 @@ namespace {
 // The ARIAC 2024 parts bin as a static triangle-mesh bin (scene key bin.mesh): its inner floor is
 // at z = 0.203 m in the file, inside 0.60 x 0.60 m walls; the pose puts that floor at z = 0.
 TEST(MeshBin, HoldsADroppedHeap) {
-  const std::filesystem::path file = std::filesystem::path(BINPICK_SHARED_ASSETS) / "ariac2024_models" / "parts_bin" / "meshes" / "bin_exterior.stl";
+  const std::filesystem::path file =
+      std::filesystem::path(BINPICK_SHARED_ASSETS) / "ariac2024_models" / "parts_bin" / "meshes" / "bin_exterior.stl";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "absent: " << file;
   // Through the scene keys, as a scene file would give it.
-  const std::string yaml = "bin:\n  inner_size: [0.60, 0.60, 0.52]\n  mesh: " + file.string() +
-                           "\n  scale: 1\n  pose: {position: [0, 0, -0.203]}\nobjects:\n  - model: model_stub.yaml\n    count: 12\n";
+  const std::string yaml =
+      "bin:\n  inner_size: [0.60, 0.60, 0.52]\n  mesh: " + file.string() +
+      "\n  scale: 1\n  pose: {position: [0, 0, -0.203]}\nobjects:\n  - model: model_stub.yaml\n    count: 12\n";
   const Scene scene = parse_scene(yaml, std::filesystem::path(BINPICK_TEST_DATA) / "scenes" / "mesh_bin.yaml");
   ASSERT_EQ(scene.bin.mesh, file.lexically_normal());
   EXPECT_DOUBLE_EQ(scene.bin.mesh_scale, 1.0);
@@ -46,7 +48,8 @@ TEST(MeshBin, HoldsADroppedHeap) {
 // The mesh, not the box bin, holds the objects: with the mesh floor raised to z = 3 cm they rest
 // on it, higher than anything could lie on the box bin's floor at z = 0.
 TEST(MeshBin, ObjectsRestOnTheMeshFloorWherePoseXWBPutsIt) {
-  const std::filesystem::path file = std::filesystem::path(BINPICK_SHARED_ASSETS) / "ariac2024_models" / "parts_bin" / "meshes" / "bin_exterior.stl";
+  const std::filesystem::path file =
+      std::filesystem::path(BINPICK_SHARED_ASSETS) / "ariac2024_models" / "parts_bin" / "meshes" / "bin_exterior.stl";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "absent: " << file;
   Scene scene = sim_test::make_scene(3);
   scene.bin.mesh = file;

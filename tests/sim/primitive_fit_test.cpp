@@ -11,7 +11,8 @@ namespace {
 
 Pose some_pose() {
   Pose X = Pose::Identity();
-  X.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()) * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  X.linear() = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()) * Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
   X.translation() = Eigen::Vector3d(0.01, -0.02, 0.03);
   return X;
 }

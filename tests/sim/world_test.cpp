@@ -57,7 +57,8 @@ TEST(WorldInput, ModelWithoutPartsAndDecompositionOff) {
   scene.drop.decompose = false;
   ObjectModel m = make_box_model();
   m.convex_parts.clear();
-  EXPECT_NE(error_of([&] { World w(scene, {m}); }).find("model 'test_box': no convex_parts and drop.decompose is off"), std::string::npos);
+  EXPECT_NE(error_of([&] { World w(scene, {m}); }).find("model 'test_box': no convex_parts and drop.decompose is off"),
+            std::string::npos);
 }
 
 TEST(WorldInput, DecompositionBuildsPartsWhenEnabled) {

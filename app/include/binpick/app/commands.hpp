@@ -58,8 +58,8 @@ int run_batch_command(const BatchCommand& command);
 struct PaperCommand {
   std::string scene;  ///< empty = the experiment's own scene
   std::string out = "binpick-paper";
-  int seeds = 10;     ///< sim20: seeds
-  int trials = 20;    ///< conditions: trials per condition
+  int seeds = 10;   ///< sim20: seeds
+  int trials = 20;  ///< conditions: trials per condition
   int jobs = 1;
 };
 /// §7: the 20-object simulation over `seeds` seeds, the paper's numbers beside ours, Fig. 6 analogue.

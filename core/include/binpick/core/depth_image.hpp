@@ -20,7 +20,8 @@ struct DepthImage {
   std::vector<float> depth;  ///< z-depth in metres, NaN where the sensor gave no return
 
   DepthImage() = default;
-  DepthImage(int w, int h) : width(w), height(h), depth(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::quiet_NaN()) {}
+  DepthImage(int w, int h)
+      : width(w), height(h), depth(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::quiet_NaN()) {}
   [[nodiscard]] float at(int u, int v) const { return depth[static_cast<std::size_t>(v) * width + u]; }
   float& at(int u, int v) { return depth[static_cast<std::size_t>(v) * width + u]; }
   [[nodiscard]] bool valid(int u, int v) const { return std::isfinite(at(u, v)); }

@@ -27,7 +27,10 @@ struct OrientedBox {
 struct Aabb {
   Eigen::Vector3d min = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector3d max = Eigen::Vector3d::Constant(-std::numeric_limits<double>::infinity());
-  void extend(const Eigen::Vector3d& p) { min = min.cwiseMin(p); max = max.cwiseMax(p); }
+  void extend(const Eigen::Vector3d& p) {
+    min = min.cwiseMin(p);
+    max = max.cwiseMax(p);
+  }
   [[nodiscard]] bool empty() const { return (min.array() > max.array()).any(); }
   [[nodiscard]] Eigen::Vector3d size() const { return empty() ? Eigen::Vector3d::Zero() : Eigen::Vector3d(max - min); }
   [[nodiscard]] Eigen::Vector3d center() const { return 0.5 * (min + max); }

@@ -10,9 +10,9 @@
 namespace binpick {
 
 struct GripperModel {
-  Eigen::Vector3d palm_half_extents{0.025, 0.055, 0.015};  ///< palm box, above the fingers (fits between castings)
+  Eigen::Vector3d palm_half_extents{0.025, 0.055, 0.015};   ///< palm box, above the fingers (fits between castings)
   Eigen::Vector3d finger_half_extents{0.01, 0.006, 0.035};  ///< each finger box
-  double max_opening = 0.16;  ///< m, inner distance between the fingers fully open
+  double max_opening = 0.16;                                ///< m, inner distance between the fingers fully open
   /// m, how far the fingertips reach past the grasp centre along the approach (z_G). Longer
   /// fingers enclose more of the part, and sweep more of what lies beside and below it.
   double finger_reach = 0.005;

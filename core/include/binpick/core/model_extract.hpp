@@ -20,31 +20,31 @@ struct ModelExtractParams {
   double min_plane_width = 2e-3;    ///< narrower faces (covering rectangle) are not features either
   double smooth_angle = 0.6;        ///< largest crease between two facets of one tessellated cylinder
   double cylinder_axis_tol = 0.05;  ///< facet normals of a cylinder are within this of ⊥ to its axis
-  double cylinder_fit_tol = 0.01;    ///< vertex distance from the fitted circle, relative to the radius
+  double cylinder_fit_tol = 0.01;   ///< vertex distance from the fitted circle, relative to the radius
   int min_cylinder_facets = 3;      ///< fewer facets do not make a cylinder
   double min_cylinder_area = 1e-5;
-  double min_cylinder_span = 0.5;   ///< rad: facet normals must sweep at least this far about the axis
-  double symmetry_tol = 0.005;      ///< surface distance allowed for a symmetry, relative to the diameter
+  double min_cylinder_span = 0.5;          ///< rad: facet normals must sweep at least this far about the axis
+  double symmetry_tol = 0.005;             ///< surface distance allowed for a symmetry, relative to the diameter
   double symmetry_inlier_fraction = 0.98;  ///< samples that must map onto the surface (small details may not)
-  int max_symmetry_fold = 64;       ///< n-fold rotations tested about an axis of equal inertia
-  double density = 1000.0;          ///< kg/m³: mass = density × enclosed volume
-  double max_diameter = 2.0;        ///< m: a larger part is taken to be in the wrong units
-  double min_diameter = 1e-3;       ///< m: a smaller part is taken to be in the wrong units
+  int max_symmetry_fold = 64;              ///< n-fold rotations tested about an axis of equal inertia
+  double density = 1000.0;                 ///< kg/m³: mass = density × enclosed volume
+  double max_diameter = 2.0;               ///< m: a larger part is taken to be in the wrong units
+  double min_diameter = 1e-3;              ///< m: a smaller part is taken to be in the wrong units
 };
 
 /// Features of a mesh and which triangles produced them (same order as the features).
 struct MeshFeatures {
-  std::vector<PlanarFeature> planes;        ///< sorted by area, largest first
+  std::vector<PlanarFeature> planes;          ///< sorted by area, largest first
   std::vector<CylindricalFeature> cylinders;  ///< sorted by area, largest first
   std::vector<std::vector<int>> plane_triangles;
   std::vector<std::vector<int>> cylinder_triangles;
-  int small_faces = 0;            ///< planar faces below min_plane_area or min_plane_width (not features)
-  double small_face_area = 0.0;   ///< their total area
+  int small_faces = 0;           ///< planar faces below min_plane_area or min_plane_width (not features)
+  double small_face_area = 0.0;  ///< their total area
 };
 
 /// Symmetry group of a shape about `center_O`: p ↦ R (p - c) + c maps the surface onto itself.
 struct SymmetryGroup {
-  std::vector<Eigen::Matrix3d> rotations;  ///< identity first; for a revolution axis: identity + flips
+  std::vector<Eigen::Matrix3d> rotations;                       ///< identity first; for a revolution axis: identity + flips
   Eigen::Vector3d continuous_axis_O = Eigen::Vector3d::Zero();  ///< zero when there is none
   Eigen::Vector3d center_O = Eigen::Vector3d::Zero();
 };
@@ -77,8 +77,8 @@ OrientedBox tight_boundary_box(const TriangleMesh& mesh, const std::vector<Plana
 /// points (vertices and triangle centroids) map within symmetry_tol × diameter of the surface;
 /// the accepted set is closed under composition. `diameter` 0 = computed from the mesh.
 SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<PlanarFeature>& planes,
-                                const std::vector<CylindricalFeature>& cylinders,
-                                const ModelExtractParams& params = {}, double diameter = 0.0);
+                                const std::vector<CylindricalFeature>& cylinders, const ModelExtractParams& params = {},
+                                double diameter = 0.0);
 
 /// Checks a mesh and removes what cannot be used: throws InputError("<name>: ...") for no
 /// triangles, an out-of-range index, a non-finite vertex, no non-degenerate triangle, or a size

@@ -38,13 +38,13 @@ struct CylinderOverride {
 struct ModelFileSpec {
   std::string name;
   std::filesystem::path mesh;
-  double scale = 1.0;               ///< mesh units → metres (0.001 for a mesh in mm)
-  std::optional<double> density;    ///< kg/m³; exactly one of density and mass
-  std::optional<double> mass;       ///< kg
+  double scale = 1.0;                               ///< mesh units → metres (0.001 for a mesh in mm)
+  std::optional<double> density;                    ///< kg/m³; exactly one of density and mass
+  std::optional<double> mass;                       ///< kg
   std::vector<std::filesystem::path> convex_parts;  ///< closed convex meshes (same scale as mesh)
   std::vector<PlaneOverride> plane_overrides;
   std::vector<CylinderOverride> cylinder_overrides;
-  std::vector<PlanarFeature> extra_planes;          ///< declared features added to the extracted ones
+  std::vector<PlanarFeature> extra_planes;  ///< declared features added to the extracted ones
   std::vector<CylindricalFeature> extra_cylinders;
   std::vector<GraspPoint> grasps;
 };
@@ -55,9 +55,8 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml);
 
 /// Loads the mesh and convex parts of `spec` (paths relative to `base_dir`), extracts the model,
 /// applies overrides and declared features, grasps and mass. `source` names the model in messages.
-ObjectModel build_model(const ModelFileSpec& spec, const std::filesystem::path& base_dir,
-                        const std::string& source, const ModelExtractParams& params = {},
-                        std::vector<std::string>* warnings = nullptr);
+ObjectModel build_model(const ModelFileSpec& spec, const std::filesystem::path& base_dir, const std::string& source,
+                        const ModelExtractParams& params = {}, std::vector<std::string>* warnings = nullptr);
 
 /// read_model_spec + build_model; when the file has an `extracted:` record it is checked
 /// against the fresh extraction (feature counts and normals), so a stale file is an error.
@@ -71,8 +70,8 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
 
 /// A model file spec for a bare mesh (`binpick model MESH`): mesh path relative to the model
 /// file's folder, given scale, default density.
-ModelFileSpec spec_for_mesh(const std::filesystem::path& mesh, const std::filesystem::path& model_yaml,
-                            double scale = 1.0, double density = 1000.0);
+ModelFileSpec spec_for_mesh(const std::filesystem::path& mesh, const std::filesystem::path& model_yaml, double scale = 1.0,
+                            double density = 1000.0);
 
 /// The table `binpick model MESH` prints: counts, areas, covered area vs mesh area, pair-table
 /// size, symmetries, boundary box, mass, diameter, grasps, and every feature.

@@ -19,7 +19,7 @@ namespace binpick {
 struct PlanarFeature {
   Eigen::Vector3d normal_O = Eigen::Vector3d::UnitZ();
   double offset = 0.0;
-  double area = 0.0;                                   ///< true face area (m²)
+  double area = 0.0;  ///< true face area (m²)
   Eigen::Vector3d centroid_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d rect_center_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d rect_axis_u_O = Eigen::Vector3d::UnitX();  ///< unit, in the plane
@@ -63,7 +63,7 @@ struct GraspPoint {
   Eigen::Vector3d contact_a_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d contact_b_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_O = Eigen::Vector3d::Zero();  ///< zero = any direction ⊥ jaw axis
-  double jaw_opening = 0.0;  ///< opening before closing (contact distance + clearance), m
+  double jaw_opening = 0.0;                              ///< opening before closing (contact distance + clearance), m
   [[nodiscard]] Eigen::Vector3d center_O() const { return 0.5 * (contact_a_O + contact_b_O); }
   [[nodiscard]] Eigen::Vector3d jaw_axis_O() const { return (contact_b_O - contact_a_O).normalized(); }
 };
@@ -76,14 +76,14 @@ struct ObjectModel {
   double mass = 0.1;             ///< kg
   std::vector<PlanarFeature> planes;
   std::vector<CylindricalFeature> cylinders;
-  std::vector<FeaturePair> pairs;            ///< all ordered pairs of non-ignored features
-  OrientedBox boundary_box;                  ///< tight oriented box, X_AB = X_OB
+  std::vector<FeaturePair> pairs;  ///< all ordered pairs of non-ignored features
+  OrientedBox boundary_box;        ///< tight oriented box, X_AB = X_OB
   std::vector<GraspPoint> grasps;
-  std::vector<Eigen::Matrix3d> symmetries;   ///< discrete rotations R_O (identity included)
+  std::vector<Eigen::Matrix3d> symmetries;                               ///< discrete rotations R_O (identity included)
   Eigen::Vector3d continuous_symmetry_axis_O = Eigen::Vector3d::Zero();  ///< zero when none
-  Eigen::Vector3d symmetry_center_O = Eigen::Vector3d::Zero();  ///< symmetries rotate about this point
-  std::vector<TriangleMesh> convex_parts;    ///< for physics; empty = decompose or hull
-  double diameter = 0.0;                     ///< largest vertex distance (BOP)
+  Eigen::Vector3d symmetry_center_O = Eigen::Vector3d::Zero();           ///< symmetries rotate about this point
+  std::vector<TriangleMesh> convex_parts;                                ///< for physics; empty = decompose or hull
+  double diameter = 0.0;                                                 ///< largest vertex distance (BOP)
 };
 
 }  // namespace binpick

@@ -10,11 +10,11 @@ namespace binpick {
 
 /// An object found at a high Hough peak.
 struct DetectedObject {
-  int model = 0;        ///< index into the model list given to recognition
+  int model = 0;  ///< index into the model list given to recognition
   Pose X_WO = Pose::Identity();
-  int peak_votes = 0;   ///< height of the orientation peak
-  int support = 0;      ///< votes in this object's position cluster
-  double score = 0.0;   ///< confidence in [0, 1]
+  int peak_votes = 0;  ///< height of the orientation peak
+  int support = 0;     ///< votes in this object's position cluster
+  double score = 0.0;  ///< confidence in [0, 1]
 };
 
 /// An object that is probably there (low peak with consistent votes): known orientation,

@@ -32,9 +32,9 @@ struct Waypoint {
 
 /// Why a candidate was rejected: what collided with what, and where on the line.
 struct Rejection {
-  int candidate = -1;      ///< detected index
-  std::string reason;      ///< "collision", "no-ik", "joint-limit", "no-grasp", "opening"
-  std::string part;        ///< "palm", "finger", "link_3", ...
+  int candidate = -1;  ///< detected index
+  std::string reason;  ///< "collision", "no-ik", "joint-limit", "no-grasp", "opening"
+  std::string part;    ///< "palm", "finger", "link_3", ...
   BoxKind hit_kind = BoxKind::kReliable;
   int hit_source = -1;
   double at_fraction = 0.0;  ///< 0 = start of approach, 1 = grasp pose, >1 lift
@@ -43,7 +43,7 @@ struct Rejection {
 
 struct PickPlan {
   bool found = false;
-  int target = -1;          ///< detected index
+  int target = -1;  ///< detected index
   Pose X_WG_grasp = Pose::Identity();
   double jaw_opening = 0.0;
   std::vector<Waypoint> approach;  ///< from above down to the grasp pose (last = grasp)

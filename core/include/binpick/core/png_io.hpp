@@ -17,7 +17,9 @@ struct RgbImage {
   void set(int u, int v, std::uint8_t r, std::uint8_t g, std::uint8_t b) {
     if (u < 0 || v < 0 || u >= width || v >= height) return;
     auto* p = &rgb[(static_cast<std::size_t>(v) * width + u) * 3];
-    p[0] = r; p[1] = g; p[2] = b;
+    p[0] = r;
+    p[1] = g;
+    p[2] = b;
   }
 };
 

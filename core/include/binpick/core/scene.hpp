@@ -20,8 +20,8 @@ struct BinParams {
   /// Optional static triangle-mesh bin (resolved relative to the scene file); empty = the box bin
   /// above. inner_size still bounds the drop region and the "left the bin" test.
   std::filesystem::path mesh;
-  double mesh_scale = 1.0;        ///< mesh units to metres (0.001 for a file in mm)
-  Pose X_WB = Pose::Identity();   ///< pose of the mesh's frame in the world
+  double mesh_scale = 1.0;       ///< mesh units to metres (0.001 for a file in mm)
+  Pose X_WB = Pose::Identity();  ///< pose of the mesh's frame in the world
 };
 
 struct ObjectSpec {
@@ -39,18 +39,18 @@ enum class LayoutKind { kHeap, kPaperSim, kExplicit };
 
 struct DropParams {
   LayoutKind layout = LayoutKind::kHeap;
-  std::vector<PlacedObject> placed;   ///< for kExplicit
-  double drop_height = 0.25;          ///< lowest spawn height above the floor (m)
-  int wave_size = 25;                 ///< objects spawned per wave
-  double time_step = 1.0 / 240.0;     ///< s, fixed
-  double settle_linear = 0.005;       ///< m/s, all bodies slower than this ...
-  double settle_angular = 0.1;        ///< rad/s ...
-  double settle_window = 0.25;        ///< ... for this long (s)
-  double max_time = 10.0;             ///< s of simulated time at most
+  std::vector<PlacedObject> placed;  ///< for kExplicit
+  double drop_height = 0.25;         ///< lowest spawn height above the floor (m)
+  int wave_size = 25;                ///< objects spawned per wave
+  double time_step = 1.0 / 240.0;    ///< s, fixed
+  double settle_linear = 0.005;      ///< m/s, all bodies slower than this ...
+  double settle_angular = 0.1;       ///< rad/s ...
+  double settle_window = 0.25;       ///< ... for this long (s)
+  double max_time = 10.0;            ///< s of simulated time at most
   double friction = 0.6;
   double restitution = 0.05;
-  double margin = 0.001;              ///< collision margin (m)
-  bool decompose = true;              ///< convex decomposition when the model has no parts
+  double margin = 0.001;  ///< collision margin (m)
+  bool decompose = true;  ///< convex decomposition when the model has no parts
 };
 
 enum class SensorPreset { kIdeal, kLightSection, kKinectLike };
@@ -60,23 +60,23 @@ struct SensorParams {
   SensorPreset preset = SensorPreset::kLightSection;
   Eigen::Vector3d emitter_offset_C{0.2, 0.0, 0.0};  ///< emitter position in the camera frame (m)
   bool shadow = true;
-  double shadow_tolerance = 0.002;       ///< m
+  double shadow_tolerance = 0.002;  ///< m
   bool grazing_dropout = true;
-  double grazing_start = 1.047;          ///< rad (60°): dropout probability 0 ...
-  double grazing_end = 1.396;            ///< rad (80°): ... rising to 1
+  double grazing_start = 1.047;  ///< rad (60°): dropout probability 0 ...
+  double grazing_end = 1.396;    ///< rad (80°): ... rising to 1
   bool axial_noise = true;
-  double sigma_disparity = 0.05;         ///< px: σz = z²·σd/(f·b)
-  bool nguyen_model = false;             ///< Kinect-like: σz = 0.0012 + 0.0019 (z-0.4)² + angle term
+  double sigma_disparity = 0.05;  ///< px: σz = z²·σd/(f·b)
+  bool nguyen_model = false;      ///< Kinect-like: σz = 0.0012 + 0.0019 (z-0.4)² + angle term
   bool lateral_noise = true;
   double sigma_lateral_px = 0.15;
   bool quantization = true;
-  double quantization_step = 0.0001;     ///< m (sensor LSB)
+  double quantization_step = 0.0001;  ///< m (sensor LSB)
   bool edge_holes = true;
-  double edge_jump = 0.01;               ///< m: depth jump treated as a discontinuity
+  double edge_jump = 0.01;  ///< m: depth jump treated as a discontinuity
   bool specular = true;
-  double specular_cone = 0.05;           ///< rad: near-mirror configurations drop out
-  double outlier_rate = 0.001;           ///< fraction of pixels ...
-  double outlier_bias = 0.005;           ///< ... moved by a positive bias (m)
+  double specular_cone = 0.05;  ///< rad: near-mirror configurations drop out
+  double outlier_rate = 0.001;  ///< fraction of pixels ...
+  double outlier_bias = 0.005;  ///< ... moved by a positive bias (m)
 };
 
 struct CameraParams {
@@ -86,24 +86,24 @@ struct CameraParams {
 
 struct RecognitionParams {
   // features
-  double normal_radius_px = 3;          ///< half window for normal estimation
-  double plane_angle_tol = 0.12;        ///< rad, region growing normal tolerance
-  double plane_distance_tol = 0.002;    ///< m, region growing distance tolerance
+  double normal_radius_px = 3;        ///< half window for normal estimation
+  double plane_angle_tol = 0.12;      ///< rad, region growing normal tolerance
+  double plane_distance_tol = 0.002;  ///< m, region growing distance tolerance
   int min_region_pixels = 60;
-  double min_plane_area = 2.0e-4;       ///< m²
+  double min_plane_area = 2.0e-4;  ///< m²
   bool cylinders = true;
   // pair matching
-  double pair_angle_tol = 0.12;         ///< rad
-  double size_tolerance = 1.3;          ///< a patch may be this much larger than its model face
-  double max_pair_distance = 0.0;       ///< m, 0 = model diameter
+  double pair_angle_tol = 0.12;    ///< rad
+  double size_tolerance = 1.3;     ///< a patch may be this much larger than its model face
+  double max_pair_distance = 0.0;  ///< m, 0 = model diameter
   // Hough space
-  double hough_bin = 0.1745;            ///< rad (10°), bin size of each rotation axis
-  int high_threshold = 5;               ///< paper: 5
+  double hough_bin = 0.1745;  ///< rad (10°), bin size of each rotation axis
+  int high_threshold = 5;     ///< paper: 5
   int low_threshold = 2;
   // positions
-  double cluster_radius = 0.01;         ///< m
-  double possible_interval = 0.01;      ///< m, spacing of representative positions
-  double conflict_tolerance = 0.01;     ///< m
+  double cluster_radius = 0.01;      ///< m
+  double possible_interval = 0.01;   ///< m, spacing of representative positions
+  double conflict_tolerance = 0.01;  ///< m
   // beyond the paper
   bool refine = true;
   bool verify = true;
@@ -116,17 +116,17 @@ struct PlanningParams {
   Condition condition = Condition::kDetectedPossible;
   GripperModel gripper;
   bool arm = true;
-  std::filesystem::path robot_urdf;          ///< empty = models/arm/arm.urdf
+  std::filesystem::path robot_urdf;  ///< empty = models/arm/arm.urdf
   Pose X_WRobotBase = pose_from_xyz_rpy({0.0, -0.45, 0.0}, {0.0, 0.0, 0.0});
-  double approach_height = 0.25;             ///< m above the grasp pose where the line starts
-  double lift_height = 0.25;                 ///< m
-  double sample_step = 0.002;                ///< m between collision samples (≤ 2 mm)
-  double box_inflation = 0.0;                ///< m added to every box
+  double approach_height = 0.25;  ///< m above the grasp pose where the line starts
+  double lift_height = 0.25;      ///< m
+  double sample_step = 0.002;     ///< m between collision samples (≤ 2 mm)
+  double box_inflation = 0.0;     ///< m added to every box
   /// Approach directions tried per grasp: the one closest to straight down, then turned about the
   /// jaw axis by ±k·approach_rotation_step for k = 1..approach_rotations (a line leaning away
   /// from a wall or a neighbour), each still a straight line at constant orientation.
   int approach_rotations = 2;
-  double approach_rotation_step = 0.349;     ///< rad (20°)
+  double approach_rotation_step = 0.349;  ///< rad (20°)
 };
 
 struct LoopParams {
@@ -140,7 +140,7 @@ struct LoopParams {
 };
 
 struct Scene {
-  std::filesystem::path source;   ///< the file it was loaded from (empty = embedded default)
+  std::filesystem::path source;  ///< the file it was loaded from (empty = embedded default)
   std::string name = "scene";
   std::uint64_t seed = 1;
   BinParams bin;

@@ -26,7 +26,7 @@ std::vector<EnvironmentBox> bin_boxes(const BinParams& bin);
 /// candidates in every condition; in kKnown their own boxes are the known ones.
 /// Throws InputError when a model index is out of range or a pose is not a valid rigid transform.
 Environment build_environment(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected,
-                              const std::vector<PossibleObject>& possible, Condition condition,
-                              const BinParams& bin, const std::vector<std::pair<int, Pose>>& known_objects = {});
+                              const std::vector<PossibleObject>& possible, Condition condition, const BinParams& bin,
+                              const std::vector<std::pair<int, Pose>>& known_objects = {});
 
 }  // namespace binpick::planning

@@ -26,19 +26,17 @@ struct IkParams {
 
 /// Damped-least-squares IK of the gripper frame G to X_BG_target from `seed`, with every iterate
 /// clamped to the joint limits. nullopt when it does not converge within the limits.
-std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose& X_BG_target,
-                                            const std::vector<double>& seed, const IkParams& params = {});
+std::optional<std::vector<double>> solve_ik(const RobotModel& robot, const Pose& X_BG_target, const std::vector<double>& seed,
+                                            const IkParams& params = {});
 
 /// Every distinct solution found from a deterministic set of seeds spread over the joint ranges
 /// (elbow/wrist branches), best first (closest to the middle of the joint ranges).
-std::vector<std::vector<double>> solve_ik_branches(const RobotModel& robot, const Pose& X_BG_target,
-                                                   const IkParams& params = {});
+std::vector<std::vector<double>> solve_ik_branches(const RobotModel& robot, const Pose& X_BG_target, const IkParams& params = {});
 
 /// IK from a deterministic set of seeds spread over the joint ranges; of the converged solutions
 /// the one closest to the middle of the joint ranges (weighted, an elbow-up posture for arms like
 /// the MH5) is returned.
-std::optional<std::vector<double>> solve_ik_global(const RobotModel& robot, const Pose& X_BG_target,
-                                                   const IkParams& params = {});
+std::optional<std::vector<double>> solve_ik_global(const RobotModel& robot, const Pose& X_BG_target, const IkParams& params = {});
 
 /// True when every q_i lies in [lower_i, upper_i].
 bool within_limits(const RobotModel& robot, const std::vector<double>& q, double tolerance = 1e-9);

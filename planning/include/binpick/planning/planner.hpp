@@ -14,8 +14,8 @@
 namespace binpick::planning {
 
 /// Order in which detected objects are tried (indices into `detected`, each at most once).
-using Ranker = std::function<std::vector<int>(const std::vector<ObjectModel>& models,
-                                              const std::vector<DetectedObject>& detected)>;
+using Ranker =
+    std::function<std::vector<int>(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected)>;
 
 /// The paper's heuristic: highest top first (z of the highest corner of the world boundary box);
 /// ties by index.
@@ -25,10 +25,10 @@ std::vector<int> rank_highest_first(const std::vector<ObjectModel>& models, cons
 struct GraspCandidate {
   Pose X_WG = Pose::Identity();
   double jaw_opening = 0.0;
-  int grasp = -1;      ///< index into ObjectModel::grasps
-  int symmetry = -1;   ///< index into ObjectModel::symmetries (-1 = none)
-  bool flipped = false;  ///< y_G along -jaw axis (x_G flipped too): the same gripper, wrist turned by pi
-  double tilt = 0.0;   ///< rad between z_G and straight down
+  int grasp = -1;                  ///< index into ObjectModel::grasps
+  int symmetry = -1;               ///< index into ObjectModel::symmetries (-1 = none)
+  bool flipped = false;            ///< y_G along -jaw axis (x_G flipped too): the same gripper, wrist turned by pi
+  double tilt = 0.0;               ///< rad between z_G and straight down
   double approach_rotation = 0.0;  ///< rad about the jaw axis away from the most vertical approach
 };
 
@@ -52,8 +52,7 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
 /// Boxes are inflated by params.box_inflation. The robot base is at params.X_WRobotBase.
 /// found=false (with every rejection) when no candidate passes, also for zero candidates.
 /// Throws InputError on a detected model index out of range or params out of range.
-PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected,
-                   const Environment& env, const PlanningParams& params, const RobotModel* robot,
-                   const Ranker& ranker = rank_highest_first);
+PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected, const Environment& env,
+                   const PlanningParams& params, const RobotModel* robot, const Ranker& ranker = rank_highest_first);
 
 }  // namespace binpick::planning

@@ -20,9 +20,9 @@ struct GroundTruthObject {
 };
 
 struct EvaluationParams {
-  double mssd_fraction = 0.1;      ///< correct when MSSD <= mssd_fraction · diameter
-  double min_visible = 0.5;        ///< recall_visible counts objects at least this visible
-  double box_inflation = 0.01;     ///< m added to a possible object's boundary box for coverage
+  double mssd_fraction = 0.1;   ///< correct when MSSD <= mssd_fraction · diameter
+  double min_visible = 0.5;     ///< recall_visible counts objects at least this visible
+  double box_inflation = 0.01;  ///< m added to a possible object's boundary box for coverage
 };
 
 struct ObjectEvaluation {
@@ -49,11 +49,11 @@ struct EvaluationResult {
   int detections = 0;
   int correct = 0;
   int false_detections = 0;
-  int visible_objects = 0;     ///< ground truth with visible_fraction >= min_visible
+  int visible_objects = 0;  ///< ground truth with visible_fraction >= min_visible
   int visible_correct = 0;
   double recall_visible = 0.0;
   double recall_all = 0.0;
-  double precision = 0.0;      ///< 1 when there is no detection
+  double precision = 0.0;  ///< 1 when there is no detection
   int undetected = 0;
   int undetected_covered = 0;
   double undetected_covered_fraction = 0.0;

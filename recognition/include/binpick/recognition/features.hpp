@@ -19,8 +19,8 @@ struct ScenePlane {
   Eigen::Vector3d normal_C = Eigen::Vector3d::UnitZ();
   double offset = 0.0;
   Eigen::Vector3d centroid_C = Eigen::Vector3d::Zero();
-  double area = 0.0;   ///< m², sum of the pixels' footprints on the plane
-  double rms = 0.0;    ///< m, inlier RMS distance to the plane
+  double area = 0.0;  ///< m², sum of the pixels' footprints on the plane
+  double rms = 0.0;   ///< m, inlier RMS distance to the plane
   int pixel_count = 0;
   Eigen::Vector3d rect_center_C = Eigen::Vector3d::Zero();
   Eigen::Vector3d rect_axis_u_C = Eigen::Vector3d::UnitX();
@@ -47,19 +47,17 @@ struct SceneFeatures {
   std::vector<int> region;
   int width = 0;
   int height = 0;
-  double normals_ms = 0.0;   ///< time spent on normals
-  double regions_ms = 0.0;   ///< time spent on segmentation and fitting
+  double normals_ms = 0.0;  ///< time spent on normals
+  double regions_ms = 0.0;  ///< time spent on segmentation and fitting
 };
 
 /// Extracts planes and cylinders. An all-NaN image gives no features (not an error). Images of at
 /// least 128×96 pixels are segmented on 2×2 cells (normals from full-resolution pixels); `region`,
 /// pixel counts, areas, covering rectangles and RMS are still given for full-resolution pixels.
 /// Throws InputError when the image size does not match the intrinsics.
-SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics,
-                               const RecognitionParams& params);
+SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params);
 
 /// Per-pixel unit normals in C pointing towards the camera (NaN where unknown).
-std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const CameraIntrinsics& intrinsics,
-                                              int half_window);
+std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const CameraIntrinsics& intrinsics, int half_window);
 
 }  // namespace binpick::recognition

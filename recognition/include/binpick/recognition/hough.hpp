@@ -51,17 +51,17 @@ class HoughSpace {
 /// the votes within 1.5 bins (symmetry-aware geodesic distance) that no higher peak claimed.
 struct Peak {
   int model = 0;
-  Eigen::Matrix3d R_CO = Eigen::Matrix3d::Identity();  ///< chordal mean of the member votes
+  Eigen::Matrix3d R_CO = Eigen::Matrix3d::Identity();         ///< chordal mean of the member votes
   Eigen::Vector3d rotation_vector = Eigen::Vector3d::Zero();  ///< of the peak's cell centre
-  std::vector<int> votes;                                ///< indices into the model's votes
+  std::vector<int> votes;                                     ///< indices into the model's votes
   bool high = false;
   [[nodiscard]] int height() const { return static_cast<int>(votes.size()); }
 };
 
 /// Local maxima with at least low_threshold votes, highest first (ties: lower cell key first).
 /// Peaks closer than 1.5 bins (modulo symmetry) to a higher one are merged into it.
-std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& votes, const ObjectModel& model,
-                             int model_index, const RecognitionParams& params);
+std::vector<Peak> find_peaks(const HoughSpace& hough, const std::vector<Vote>& votes, const ObjectModel& model, int model_index,
+                             const RecognitionParams& params);
 
 /// The rotation of vote v re-expressed for the peak: R_peak·S^T with S the symmetry that brings
 /// v's raw rotation closest to R_peak, so that v's feature correspondences hold under it.

@@ -40,9 +40,9 @@ struct Vote {
 };
 
 struct PairMatchCounts {
-  long long scene_pairs = 0;   ///< nC2
-  long long far_pairs = 0;     ///< skipped: farther apart than the model diameter (spatial consistency)
-  long long comparisons = 0;   ///< (scene pairs within distance) × (ordered model pairs of the same types)
+  long long scene_pairs = 0;  ///< nC2
+  long long far_pairs = 0;    ///< skipped: farther apart than the model diameter (spatial consistency)
+  long long comparisons = 0;  ///< (scene pairs within distance) × (ordered model pairs of the same types)
   long long votes = 0;
 };
 
@@ -54,8 +54,8 @@ std::vector<Vote> match_pairs(const ObjectModel& model, int model_index, const S
 
 /// The rotation R with R·a_O ≈ a_C and R·b_O ≈ b_C (unit vectors, not parallel); the error in
 /// the angle between the pairs is split evenly between the two.
-Eigen::Matrix3d rotation_from_directions(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O,
-                                         const Eigen::Vector3d& a_C, const Eigen::Vector3d& b_C);
+Eigen::Matrix3d rotation_from_directions(const Eigen::Vector3d& a_O, const Eigen::Vector3d& b_O, const Eigen::Vector3d& a_C,
+                                         const Eigen::Vector3d& b_C);
 
 /// Angle (rad) of R_a^T R_b.
 double rotation_angle(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b);
@@ -75,9 +75,11 @@ class RotationAngleBound {
  public:
   explicit RotationAngleBound(double angle);
   /// symmetric_rotation_angle(R_a, R_b, symmetries) <= angle
-  [[nodiscard]] bool at_most(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries) const;
+  [[nodiscard]] bool at_most(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
+                             const std::vector<Eigen::Matrix3d>& symmetries) const;
   /// symmetric_rotation_angle(R_a, R_b, symmetries) < angle
-  [[nodiscard]] bool below(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b, const std::vector<Eigen::Matrix3d>& symmetries) const;
+  [[nodiscard]] bool below(const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b,
+                           const std::vector<Eigen::Matrix3d>& symmetries) const;
 
  private:
   // -1: clearly beyond the bound, +1: clearly within it, 0: too close to tell without the angle.
@@ -86,8 +88,7 @@ class RotationAngleBound {
 };
 
 /// The canonical representative R·S (S in symmetries) closest to the identity; `index` gets S's index.
-Eigen::Matrix3d fold_symmetry(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& symmetries,
-                              int* index = nullptr);
+Eigen::Matrix3d fold_symmetry(const Eigen::Matrix3d& R, const std::vector<Eigen::Matrix3d>& symmetries, int* index = nullptr);
 
 /// Projects a 3x3 matrix to the nearest rotation (SVD).
 Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M);

@@ -61,8 +61,7 @@ Eigen::Vector3d solve_translation(const std::vector<const VoteLine*>& lines, con
 /// the position; repeat on the remaining lines. Largest clusters first. Each cluster's rotation is
 /// re-estimated from its own members (stray votes within the peak's radius do not bias it) and its
 /// lines recomputed with it before the least squares.
-std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vector<Vote>& votes,
-                                               const ObjectModel& model, const SceneFeatures& scene,
-                                               double radius, double slack);
+std::vector<PositionCluster> cluster_positions(const Peak& peak, const std::vector<Vote>& votes, const ObjectModel& model,
+                                               const SceneFeatures& scene, double radius, double slack);
 
 }  // namespace binpick::recognition

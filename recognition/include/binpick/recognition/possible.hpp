@@ -17,7 +17,6 @@ bool low_peak_consistent(const std::vector<PositionCluster>& clusters, int valid
 
 /// Representative translations every `interval` m along the cluster's bound (centred in it; one
 /// when the position is determined or the bound is shorter than the interval), at most `max_count`.
-std::vector<Eigen::Vector3d> representative_positions(const PositionCluster& cluster, double interval,
-                                                      int max_count = 64);
+std::vector<Eigen::Vector3d> representative_positions(const PositionCluster& cluster, double interval, int max_count = 64);
 
 }  // namespace binpick::recognition

@@ -16,8 +16,8 @@ namespace binpick::recognition {
 /// when fewer than two independent normals agree), translation by least squares on the offsets,
 /// pulled weakly to the input along unconstrained directions. Two passes. `matched` receives the
 /// number of agreeing planes.
-Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO,
-                 const RecognitionParams& params, int* matched = nullptr);
+Pose refine_pose(const ObjectModel& model, const SceneFeatures& scene, const Pose& X_CO, const RecognitionParams& params,
+                 int* matched = nullptr);
 
 /// Depth consistency: points sampled on the model's triangles that face the camera under X_CO and
 /// project into the image; returns the fraction of those with a valid depth whose measured depth

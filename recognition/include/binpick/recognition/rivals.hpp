@@ -21,10 +21,10 @@ struct RivalPose {
 };
 
 struct RivalParams {
-  double min_angle = 0.35;     ///< rad (symmetry-aware) between rivals: closer ones are one pose
-  double min_overlap = 0.5;    ///< shared cells, as a fraction of the smaller pose's
-  int min_shared = 10;         ///< and at least this many
-  double margin = 8.0;         ///< score a rival must lead by
+  double min_angle = 0.35;   ///< rad (symmetry-aware) between rivals: closer ones are one pose
+  double min_overlap = 0.5;  ///< shared cells, as a fraction of the smaller pose's
+  int min_shared = 10;       ///< and at least this many
+  double margin = 8.0;       ///< score a rival must lead by
 };
 
 /// Which poses lose to a rival: a single-face pose that shares its confirmed cells with a pose

@@ -13,7 +13,7 @@ namespace binpick::recognition {
 /// X_CO by a turn of at most `max_turn` rad about any axis through `centre_C` followed by a shift of
 /// at most `max_shift` m, in their original order. For every such pose, depth_support of the result
 /// equals depth_support of `all`, field for field; the result is smaller the smaller the move.
-SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, const Eigen::Vector3d& centre_C,
-                                  double max_turn, double max_shift);
+SurfaceSamples samples_for_search(const SurfaceSamples& all, const Pose& X_CO, const Eigen::Vector3d& centre_C, double max_turn,
+                                  double max_shift);
 
 }  // namespace binpick::recognition

@@ -28,8 +28,8 @@ struct SampleGroup {
 
 /// Points spread over a model's mesh at about `spacing` m apart (a count per triangle proportional
 /// to its area, so the score measures surface, not triangulation), with their outward normals,
-/// ordered by normal direction and then place (sample_surface()). `groups`, when not empty, cover the samples in order (group_samples()); depth_support() then
-/// skips a run that provably faces away from the camera as a whole, with the same result.
+/// ordered by normal direction and then place (sample_surface()). `groups`, when not empty, cover the samples in order
+/// (group_samples()); depth_support() then skips a run that provably faces away from the camera as a whole, with the same result.
 struct SurfaceSamples {
   std::vector<Eigen::Vector3d> p_O;
   std::vector<Eigen::Vector3d> n_O;
@@ -58,8 +58,8 @@ SurfaceSamples sample_surface(const ObjectModel& model, double spacing);
 /// A sample counts as `through` only when its whole 3x3 neighbourhood is beyond it too: one rounded
 /// across a depth edge onto the far side is no evidence against the pose (measured on ideal heaps).
 struct DepthSupport {
-  int facing = 0;     ///< samples facing the camera inside the image
-  int measured = 0;   ///< of those, with a valid depth
+  int facing = 0;    ///< samples facing the camera inside the image
+  int measured = 0;  ///< of those, with a valid depth
   int inliers = 0;
   int through = 0;
   std::vector<std::int32_t> inlier_pixels;  ///< pixel index (v·width + u) of each inlier, when asked

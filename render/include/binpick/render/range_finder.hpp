@@ -27,8 +27,8 @@ struct RenderInstance {
 
 /// What an ideal sensor sees from one camera pose.
 struct Frame {
-  DepthImage depth;                      ///< exact z-depth (m), NaN = nothing seen / inside a solid
-  LabelImage label;                      ///< 0 = bin or nothing; otherwise the instance label
+  DepthImage depth;                        ///< exact z-depth (m), NaN = nothing seen / inside a solid
+  LabelImage label;                        ///< 0 = bin or nothing; otherwise the instance label
   std::vector<Eigen::Vector3f> normals_C;  ///< unit outward normal per pixel in C; zero where depth is NaN
 };
 
@@ -90,15 +90,16 @@ class RangeFinder {
   ///   of the direction to the camera (every surface);
   /// - axial: z += N(0, σ²) with σ = z²·sigma_disparity/(fx·|emitter_offset_C|), or with nguyen_model
   ///   σ = 0.0012 + 0.0019 (z - 0.4)² + 0.0001/√z · θ²/(π/2 - θ)² (θ = incidence at the camera);
-  /// - outliers (whenever outlier_rate > 0, with or without specular): a fraction outlier_rate of surviving pixels gets + outlier_bias·U(0.5, 1.5);
+  /// - outliers (whenever outlier_rate > 0, with or without specular): a fraction outlier_rate of surviving pixels gets +
+  /// outlier_bias·U(0.5, 1.5);
   /// - quantization: z rounded to a multiple of quantization_step.
   /// Deterministic: one 64-bit draw from `rng` seeds one stream per image row.
   /// @throws InputError on out-of-range sensor parameters (message names the key).
   [[nodiscard]] DepthImage sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
                                  const SensorParams& params, Rng& rng) const;
   /// The same into `out`, reusing its storage.
-  void sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
-             const SensorParams& params, Rng& rng, DepthImage& out) const;
+  void sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC, const SensorParams& params,
+             Rng& rng, DepthImage& out) const;
 
   /// Visible pixel count and fraction per instance (same order as `instances`); an instance with
   /// label 0 shares its visible count with the bin.

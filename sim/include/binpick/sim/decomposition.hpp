@@ -10,11 +10,11 @@
 namespace binpick::sim {
 
 struct DecompositionParams {
-  int min_clusters = 2;          ///< HACD stops merging at this many parts
-  int max_parts = 12;            ///< more parts than this: merge on down to max_parts (physics cost)
-  double concavity = 0.03;       ///< HACD concavity as a fraction of the bounding-box diagonal
+  int min_clusters = 2;     ///< HACD stops merging at this many parts
+  int max_parts = 12;       ///< more parts than this: merge on down to max_parts (physics cost)
+  double concavity = 0.03;  ///< HACD concavity as a fraction of the bounding-box diagonal
   int max_vertices_per_hull = 64;
-  int max_triangles = 1500;      ///< larger meshes are vertex-clustered down first (HACD cost)
+  int max_triangles = 1500;  ///< larger meshes are vertex-clustered down first (HACD cost)
 };
 
 /// Approximate convex decomposition of a closed mesh: each part is an outward convex hull.

@@ -10,11 +10,11 @@ namespace binpick::sim {
 
 struct CaptureResult {
   bool captured = false;
-  int grasp = -1;             ///< index into model.grasps of the best grasp (also when not captured)
-  double along_jaw = 0.0;     ///< |offset of the grasp centre along y_G| (m)
-  double across_jaw = 0.0;    ///< offset of the grasp centre orthogonal to y_G (m)
-  double angle = 0.0;         ///< rad between the grasp's contact axis and y_G (sign-free)
-  double contact_width = 0.0; ///< distance between the contacts (m), must fit the jaw opening
+  int grasp = -1;                                          ///< index into model.grasps of the best grasp (also when not captured)
+  double along_jaw = 0.0;                                  ///< |offset of the grasp centre along y_G| (m)
+  double across_jaw = 0.0;                                 ///< offset of the grasp centre orthogonal to y_G (m)
+  double angle = 0.0;                                      ///< rad between the grasp's contact axis and y_G (sign-free)
+  double contact_width = 0.0;                              ///< distance between the contacts (m), must fit the jaw opening
   double score = std::numeric_limits<double>::infinity();  ///< sum of errors / tolerances (lower = better)
 };
 

@@ -22,7 +22,7 @@ struct RestingPose {
 /// Every hull face whose centre-of-mass projection lies inside it by at least `min_margin` (m),
 /// sorted by decreasing weight. `points_O` = the object's vertices (convex parts), `com_O` its
 /// centre of mass. Empty for a degenerate point set.
-std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>& points_O,
-                                              const Eigen::Vector3d& com_O, double min_margin = 0.002);
+std::vector<RestingPose> stable_resting_poses(const std::vector<Eigen::Vector3d>& points_O, const Eigen::Vector3d& com_O,
+                                              double min_margin = 0.002);
 
 }  // namespace binpick::sim

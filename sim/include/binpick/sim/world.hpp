@@ -20,7 +20,7 @@ namespace binpick::sim {
 /// paper-sim) or the index into drop.placed (explicit). Removed objects keep their last pose.
 struct ObjectState {
   int id = -1;
-  int model = -1;          ///< index into the models given to World (= scene.objects index)
+  int model = -1;  ///< index into the models given to World (= scene.objects index)
   Pose X_WO = Pose::Identity();
   bool in_bin = false;
 };
@@ -31,40 +31,40 @@ struct SettleReport {
   std::vector<int> left_bin;      ///< ids removed because they left the bin (sorted)
   std::vector<int> still_moving;  ///< ids above the thresholds when max_time ran out (sorted)
   int steps = 0;
-  int overflow = 0;               ///< objects that could not be spawned collision-free (heap)
+  int overflow = 0;  ///< objects that could not be spawned collision-free (heap)
 };
 
 struct PickOutcome {
   enum Kind { kSuccess, kCollision, kGraspMiss, kNotExecuted };
   Kind kind = kNotExecuted;
-  int grasped = -1;        ///< object captured at the grasp pose (ground truth), -1 = none
-  int hit_object = -1;     ///< first object hit (collision), -1 = none
-  bool hit_bin = false;    ///< first thing hit was the bin
-  std::string hit_part;    ///< "palm", "finger", "link_<i>" (index into arm_boxes_W)
+  int grasped = -1;          ///< object captured at the grasp pose (ground truth), -1 = none
+  int hit_object = -1;       ///< first object hit (collision), -1 = none
+  bool hit_bin = false;      ///< first thing hit was the bin
+  std::string hit_part;      ///< "palm", "finger", "link_<i>" (index into arm_boxes_W)
   double at_fraction = 0.0;  ///< where: 0 = approach start, 1 = grasp pose, 1 + s/L_approach on the lift
   double penetration = 0.0;  ///< depth of the first contact (m)
-  std::string detail;      ///< one line for the logs
-  SettleReport resettle;   ///< the pile's resettle after the attempt
+  std::string detail;        ///< one line for the logs
+  SettleReport resettle;     ///< the pile's resettle after the attempt
 };
 const char* to_string(PickOutcome::Kind kind);
 
 /// Contacts in the world now (for tests and benchmarks: how deep bodies interpenetrate, how much
 /// collision work a step has).
 struct ContactStats {
-  int broadphase_pairs = 0;      ///< pairs the broadphase hands to the narrow phase (its fattened boxes overlap)
-  int object_pairs = 0;          ///< object-object pairs with at least one contact point
-  int bin_pairs = 0;             ///< object-bin pairs with at least one contact point
+  int broadphase_pairs = 0;  ///< pairs the broadphase hands to the narrow phase (its fattened boxes overlap)
+  int object_pairs = 0;      ///< object-object pairs with at least one contact point
+  int bin_pairs = 0;         ///< object-bin pairs with at least one contact point
   int contact_points = 0;
-  double max_penetration = 0.0;  ///< deepest interpenetration of two objects (m, >= 0)
+  double max_penetration = 0.0;      ///< deepest interpenetration of two objects (m, >= 0)
   double max_bin_penetration = 0.0;  ///< deepest interpenetration of an object and the bin (m, >= 0)
-  int awake_bodies = 0;          ///< bodies Bullet still simulates (not asleep)
+  int awake_bodies = 0;              ///< bodies Bullet still simulates (not asleep)
 };
 
 /// How execute_pick samples and reacts.
 struct ExecutionParams {
-  double max_step = 0.002;       ///< m between collision samples along the line
-  double max_step_angle = 0.02;  ///< rad between samples
-  double push_distance = 0.004;  ///< m the gripper keeps moving after a first contact (it pushes)
+  double max_step = 0.002;         ///< m between collision samples along the line
+  double max_step_angle = 0.02;    ///< rad between samples
+  double push_distance = 0.004;    ///< m the gripper keeps moving after a first contact (it pushes)
   double contact_tolerance = 0.0;  ///< m: a contact counts when penetration > this
 };
 
