@@ -2,9 +2,14 @@
 
 #include "binpick/core/error.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <fstream>
 #include <sstream>
-#include <unistd.h>
+#include <stdexcept>
 
 namespace binpick {
 
@@ -20,18 +25,18 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
       std::filesystem::remove(tmp);
       throw;
     }
-    os.flush();
+    // close() flushes; a full disk may only show here.
+    os.close();
     if (!os) {
-      os.close();
       std::filesystem::remove(tmp);
-      throw InputError(path.string() + ": write failed (disk full?)");
+      throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
     }
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     std::filesystem::remove(tmp);
-    throw InputError(path.string() + ": cannot rename temporary file: " + ec.message());
+    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
   }
 }
 
@@ -41,6 +46,43 @@ std::string read_text_file(const std::filesystem::path& path) {
   std::ostringstream ss;
   ss << is.rdbuf();
   return ss.str();
+}
+
+LineAppender::LineAppender(std::filesystem::path path, bool truncate) : path_(std::move(path)) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC | (truncate ? O_TRUNC : 0), 0644);
+  require_input(fd_ >= 0, path_.string() + ": cannot write (" + std::strerror(errno) + ")");
+}
+
+LineAppender::~LineAppender() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void LineAppender::append(std::string_view line) {
+  if (fd_ < 0) throw std::logic_error(path_.string() + ": append after close");
+  std::string buffer;
+  buffer.reserve(line.size() + 1);
+  buffer.append(line);
+  buffer.push_back('\n');
+  // A failed write is cut back to the line's start, so the file keeps only complete lines.
+  const off_t start = ::lseek(fd_, 0, SEEK_END);
+  std::size_t done = 0;
+  while (done < buffer.size()) {
+    const ssize_t n = ::write(fd_, buffer.data() + done, buffer.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? std::strerror(errno) : "nothing written";
+      if (start >= 0 && done > 0) (void)::ftruncate(fd_, start);
+      throw std::runtime_error(path_.string() + ": write failed (" + reason + ")");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+}
+
+void LineAppender::close() {
+  if (fd_ < 0) return;
+  const int fd = fd_;
+  fd_ = -1;
+  if (::close(fd) != 0) throw std::runtime_error(path_.string() + ": write failed at close (" + std::strerror(errno) + ")");
 }
 
 }  // namespace binpick
