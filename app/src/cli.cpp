@@ -67,6 +67,11 @@ int run_cli(int argc, char** argv) {
   recognize->add_option("--scene", rec_cmd.scene, "scene YAML whose recognition parameters to use");
   recognize->add_option("--out", rec_cmd.out, "output folder (detections.json, overlay.png, hough.png)");
 
+  MergeCommand merge_cmd;
+  auto* merge = cli.add_subcommand("merge", "Merge the shards of a batch (trials --shard K/M) into the files one run writes");
+  merge->add_option("shards", merge_cmd.shards, "the shards' --out folders, each shard once")->required();
+  merge->add_option("--out", merge_cmd.out, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)")->required();
+
 #ifdef BINPICK_WITH_SIM
   RenderCommand render_cmd;
   auto* render = cli.add_subcommand("render", "Drop and settle a scene, then write what the range finder sees");
@@ -96,7 +101,10 @@ int run_cli(int argc, char** argv) {
     sub->add_option("--condition", batch_condition, "known | detected | detected+possible (default: the scene's)");
     sub->add_option("--out", batch_cmd.options.out_dir, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)");
   }
-  trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out");
+  trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out (same settings)");
+  std::string shard_text;
+  trials->add_option("--shard", shard_text,
+                     "run shard K of M only: the trials i with i mod M = K-1 (merge the shards with binpick merge)");
   PaperCommand paper_cmd;
   auto* sim20 = cli.add_subcommand("paper-sim20", "The paper's 20-object simulation (§7) over seeds: its numbers beside ours");
   sim20->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-sim20.yaml)");
@@ -129,10 +137,11 @@ int run_cli(int argc, char** argv) {
   }
   spdlog::set_level(verbose ? spdlog::level::info : spdlog::level::warn);
   spdlog::set_pattern("binpick: %l: %v");
-  try {
+  auto dispatch = [&]() -> int {
     if (validate->parsed()) return validate_scene_files(scene_path);
     if (model->parsed()) return run_model_command(model_cmd);
     if (recognize->parsed()) return run_recognize_command(rec_cmd);
+    if (merge->parsed()) return run_merge_command(merge_cmd);
 #ifdef BINPICK_WITH_SIM
     if (render->parsed()) return run_render_command(render_cmd);
     if (run->parsed()) {
@@ -144,12 +153,17 @@ int run_cli(int argc, char** argv) {
     if (experiment->parsed()) return run_paper_experiment_command(paper_cmd);
     if (trials->parsed() || gate->parsed()) {
       batch_cmd.options.condition = parse_condition(batch_condition);
+      if (!shard_text.empty()) batch_cmd.options.shard = parse_shard(shard_text);
       batch_cmd.gate = gate->parsed();
       if (batch_cmd.options.out_dir == "binpick-trials" && batch_cmd.gate) batch_cmd.options.out_dir = "binpick-gate";
       return run_batch_command(batch_cmd);
     }
 #endif
     return 0;
+  };
+  int code = 0;
+  try {
+    code = dispatch();
   } catch (const InputError& e) {
     std::fprintf(stderr, "binpick: error: %s\n", e.what());
     return 2;
@@ -157,6 +171,13 @@ int run_cli(int argc, char** argv) {
     std::fprintf(stderr, "binpick: runtime failure: %s\n", e.what());
     return 1;
   }
+  // Tables and "wrote ..." lines are output too: a full disk behind a redirected stdout is a failure.
+  if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+    std::clearerr(stdout);
+    std::fprintf(stderr, "binpick: runtime failure: standard output: write failed\n");
+    return code != 0 ? code : 1;
+  }
+  return code;
 }
 
 }  // namespace binpick::app

@@ -1,4 +1,4 @@
-// Subcommands that need no simulator: validate, model, recognize (the real-sensor path).
+// Subcommands that need no simulator: validate, model, recognize (the real-sensor path), merge.
 #include "binpick/app/commands.hpp"
 
 #include "binpick/app/images.hpp"
@@ -82,6 +82,26 @@ int run_recognize_command(const RecognizeCommand& command) {
     std::printf("wrote %s/{detections.json, overlay.png, hough.png}\n", dir.string().c_str());
   }
   return 0;
+}
+
+int report_failed_trials(const Json& summary) {
+  const long long failed = summary["failed_trials"].get<long long>();
+  if (failed == 0) return 0;
+  std::fflush(stdout);
+  std::fprintf(stderr, "binpick: %lld of %lld trials failed with a runtime error (their records in trials.jsonl say why)\n",
+               failed, summary["trials"].get<long long>());
+  return 1;
+}
+
+int run_merge_command(const MergeCommand& command) {
+  std::vector<std::filesystem::path> dirs(command.shards.begin(), command.shards.end());
+  const BatchResult result = merge_shards(dirs, command.out);
+  Json shown = result.summary;
+  shown.update(result.timing_summary);
+  std::fputs(format_summary(shown).c_str(), stdout);
+  std::printf("merged %zu shards; wrote %s/{run.json, trials.jsonl, timings.jsonl, summary.json, timing_summary.json}\n",
+              dirs.size(), command.out.c_str());
+  return report_failed_trials(result.summary);
 }
 
 }  // namespace binpick::app

@@ -1,6 +1,7 @@
 // Subcommands that drive the simulator: render, run, trials, gate.
 #include "binpick/app/batch.hpp"
 #include "binpick/app/commands.hpp"
+#include "binpick/app/default_scene.hpp"  // generated from scenes/default.yaml
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
 #include "binpick/render/range_finder.hpp"
@@ -8,6 +9,7 @@
 #include "json_util.hpp"
 #include "sim_sensor_view.hpp"
 
+#include <csignal>
 #include <cstdio>
 #include <fstream>
 
@@ -65,8 +67,7 @@ int run_run_command(const RunCommand& command) {
   const std::uint64_t seed = command.seed.value_or(scene.seed);
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
-  std::ofstream picks(dir / "picks.jsonl", std::ios::trunc);
-  require_input(static_cast<bool>(picks), (dir / "picks.jsonl").string() + ": cannot write");
+  LineAppender picks(dir / "picks.jsonl", /*truncate=*/true);
   TrialOptions options;
   options.condition = command.condition;
   options.image_dir = dir;
@@ -74,8 +75,7 @@ int run_run_command(const RunCommand& command) {
               static_cast<unsigned long long>(command.trial));
   std::printf("  frame in bin  planes  votes  detected  possible  rejected  outcome\n");
   options.on_pick = [&](const Json& pick) {
-    picks << pick.dump() << '\n';
-    picks.flush();
+    picks.append(pick.dump(-1, ' ', false, Json::error_handler_t::replace));
     const auto& r = pick["recognition"];
     std::string outcome = pick["outcome"].get<std::string>();
     if (pick.contains("hit")) outcome += " (" + pick["hit"].get<std::string>() + " " + pick["hit_part"].get<std::string>() + ")";
@@ -88,6 +88,7 @@ int run_run_command(const RunCommand& command) {
     std::fflush(stdout);
   };
   const TrialOutput out = run_trial(context, seed, command.trial, options);
+  picks.close();
   Json summary = summarize({out.record}, {out.timings});
   summary["trial"] = out.record;
   summary["trial"].erase("picks");
@@ -107,16 +108,29 @@ int run_batch_command(const BatchCommand& command) {
   const TrialContext context = load_context(scene);
   BatchOptions options = command.options;
   options.seed = command.seed.value_or(scene.seed);
-  const Json summary = run_batch(context, options);
-  std::fputs(format_summary(summary).c_str(), stdout);
-  std::printf("wrote %s/{run.json, trials.jsonl, timings.jsonl, summary.json}\n", options.out_dir.string().c_str());
-  if (!command.gate) return 0;
+  if (command.scene.empty()) options.scene_yaml = kDefaultSceneYaml;
+  options.stop_on_signal = true;
+  const BatchResult result = run_batch(context, options);
+  const Json& summary = result.summary;
+  Json shown = summary;
+  shown.update(result.timing_summary);
+  std::fputs(format_summary(shown).c_str(), stdout);
+  std::printf("wrote %s/{run.json, trials.jsonl, timings.jsonl, summary.json, timing_summary.json}\n",
+              options.out_dir.string().c_str());
+  if (result.stopped_by_signal != 0) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "binpick: stopped by %s after %lld complete trials; continue with --resume\n",
+                 result.stopped_by_signal == SIGINT ? "SIGINT" : "SIGTERM", summary["trials"].get<long long>());
+    return 128 + result.stopped_by_signal;  // the shell's convention: 130 for SIGINT, 143 for SIGTERM
+  }
+  const int failed = report_failed_trials(summary);
+  if (!command.gate) return failed;
   const double low = summary["pick_success"]["low"].get<double>();
   const double rate = summary["pick_success"]["rate"].get<double>();
   const bool pass = low >= command.min_success;
   std::printf("gate: pick success %.1f %%, lower 95 %% Wilson bound %.1f %% %s threshold %.1f %%: %s\n", 100 * rate, 100 * low,
               pass ? ">=" : "<", 100 * command.min_success, pass ? "PASS" : "FAIL");
-  return pass ? 0 : 1;
+  return pass ? failed : 1;
 }
 
 }  // namespace binpick::app

@@ -149,7 +149,7 @@ int run_paper_conditions_command(const PaperCommand& command) {
     options.seed = scene.seed;
     options.condition = c;
     options.out_dir = dir / (std::string("trials-") + to_string(c));
-    const Json s = run_batch(context, options);
+    const Json s = run_batch(context, options).summary;
     auto iv = [](const Json& i) {
       char buf[96];
       std::snprintf(buf, sizeof(buf), "%.1f %% [%.1f, %.1f]", 100 * i["rate"].get<double>(), 100 * i["low"].get<double>(),

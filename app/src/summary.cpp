@@ -58,21 +58,23 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
   s["shakes"] = shakes;
   s["outcomes"] = Json(outcomes);
   s["stops"] = Json(stops);
-  if (!timings.empty()) {
-    std::map<std::string, std::vector<double>> stage;
-    for (const auto& t : timings) {
-      if (t.contains("drop_ms")) stage["drop"].push_back(t["drop_ms"].get<double>());
-      if (t.contains("total_ms")) stage["trial"].push_back(t["total_ms"].get<double>());
-      if (!t.contains("picks")) continue;
-      for (const auto& p : t["picks"])
-        for (const char* k : {"render_ms", "recognize_ms", "plan_ms", "execute_ms", "shake_ms"})
-          if (p.contains(k)) stage[std::string(k).substr(0, std::string(k).size() - 3)].push_back(p[k].get<double>());
-    }
-    Json med;
-    for (auto& [k, v] : stage) med[k + "_ms"] = median(v);
-    s["median_ms"] = med;
-  }
+  if (!timings.empty()) s["median_ms"] = summarize_timings(timings);
   return s;
+}
+
+Json summarize_timings(const std::vector<Json>& timings) {
+  std::map<std::string, std::vector<double>> stage;
+  for (const auto& t : timings) {
+    if (t.contains("drop_ms")) stage["drop"].push_back(t["drop_ms"].get<double>());
+    if (t.contains("total_ms")) stage["trial"].push_back(t["total_ms"].get<double>());
+    if (!t.contains("picks")) continue;
+    for (const auto& p : t["picks"])
+      for (const char* k : {"render_ms", "recognize_ms", "plan_ms", "execute_ms", "shake_ms"})
+        if (p.contains(k)) stage[std::string(k).substr(0, std::string(k).size() - 3)].push_back(p[k].get<double>());
+  }
+  Json med = Json::object();
+  for (auto& [k, v] : stage) med[k + "_ms"] = median(v);
+  return med;
 }
 
 std::string format_summary(const Json& s) {

@@ -39,6 +39,14 @@ TEST(CliTest, BadInputExitsTwoWithOneLine) {
   EXPECT_EQ(run({"validate"}), 2);  // missing argument
   EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);
   EXPECT_EQ(run({"run", "--condition", "everything"}), 2);
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "4", "--shard", "5/4"}), 2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            "binpick: error: --shard: expected K/M with 1 <= K <= M <= 100000, got '5/4'\n");
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"merge", "/nonexistent/shard-1", "--out", "/tmp/binpick_cli_merge"}), 2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            "binpick: error: /nonexistent/shard-1: not a folder (expected a shard's --out folder)\n");
 }
 
 TEST(CliTest, ValidateLoadsEveryReferencedFile) {

@@ -55,6 +55,18 @@ struct BatchCommand {
 };
 int run_batch_command(const BatchCommand& command);
 
+/// 1 (after a line on stderr saying how many) when the summary counts trials that failed with a
+/// runtime error, else 0.
+int report_failed_trials(const Json& summary);
+
+/// `binpick merge DIR... --out OUT` (batch.hpp merge_shards): prints the merged summary; exit 1
+/// when the batch has failed trials.
+struct MergeCommand {
+  std::vector<std::string> shards;
+  std::string out;
+};
+int run_merge_command(const MergeCommand& command);
+
 struct PaperCommand {
   std::string scene;  ///< empty = the experiment's own scene
   std::string out = "binpick-paper";
