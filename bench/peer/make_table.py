@@ -4,6 +4,7 @@
 import argparse
 import json
 import os
+import re
 import statistics
 import subprocess
 
@@ -276,12 +277,24 @@ Scenes: `block-paper-*` = 20 blocks on the paper's layout (`scenes/paper-sim20.y
   points; the match-only figures are in brackets so a reader can take the better one.
 - Only two seeds per scene type; the machine is shared (load above), times are medians of one run.
 """
+    doc += kept_sections(a.doc)
     tmp = a.doc + ".tmp"
     os.makedirs(os.path.dirname(a.doc), exist_ok=True)
     with open(tmp, "w") as f:
         f.write(doc)
     os.replace(tmp, a.doc)
     print(f"\nwrote {a.doc}")
+
+
+def kept_sections(path):
+    """Sections other scripts write into the same file (between "<!-- begin: SCRIPT -->" and
+    "<!-- end: SCRIPT -->" lines, e.g. scripts/slurm/bench's), carried over unchanged."""
+    try:
+        old = open(path).read()
+    except OSError:
+        return ""
+    kept = re.findall(r"\n<!-- begin: [^>]+ -->\n.*?\n<!-- end: [^>]+ -->\n", old, flags=re.S)
+    return "".join(kept)
 
 
 def cv_version():
