@@ -9,7 +9,7 @@
 
 namespace binpick::app {
 
-JsonlFile read_jsonl(const std::filesystem::path& path) {
+JsonlFile read_jsonl(const std::filesystem::path& path, bool keep_lines, Json (*reduce)(const Json&)) {
   JsonlFile file;
   std::ifstream is(path, std::ios::binary);
   if (!is) {
@@ -23,15 +23,37 @@ JsonlFile read_jsonl(const std::filesystem::path& path) {
       break;
     }
     try {
-      file.records.push_back(Json::parse(line));
+      Json record = Json::parse(line);
+      file.records.push_back(reduce ? reduce(record) : std::move(record));
     } catch (const Json::parse_error&) {
-      throw InputError(path.string() + ":" + std::to_string(file.lines.size() + 1) + ": not a JSON record (damaged file)");
+      throw InputError(path.string() + ":" + std::to_string(file.records.size() + 1) + ": not a JSON record (damaged file)");
     }
     file.complete_bytes += line.size() + 1;
-    file.lines.push_back(std::move(line));
+    if (keep_lines) file.lines.push_back(std::move(line));
   }
   require_input(!is.bad(), path.string() + ": read error");
   return file;
+}
+
+Json summary_record(const Json& record) {
+  if (!record.is_object() || !record.contains("picks") || !record["picks"].is_array()) return record;
+  Json kept = Json::object();
+  for (const auto& [key, value] : record.items()) {
+    if (key != "picks") {
+      kept[key] = value;
+      continue;
+    }
+    Json picks = Json::array();
+    for (const auto& pick : value) {
+      Json p = Json::object();
+      if (pick.is_object())
+        for (const auto& [k, v] : pick.items())
+          if (!v.is_structured()) p[k] = v;
+      picks.push_back(std::move(p));
+    }
+    kept["picks"] = std::move(picks);
+  }
+  return kept;
 }
 
 Json batch_summary(const std::vector<Json>& records, const Manifest& manifest) {
@@ -53,7 +75,6 @@ BatchResult merge_shards(const std::vector<std::filesystem::path>& shard_dirs, c
   struct Loaded {
     std::filesystem::path dir;
     Manifest manifest;
-    JsonlFile trials;
   };
   std::vector<Loaded> shards;
   std::map<int, std::size_t> by_index;  // shard K -> position in `shards`
@@ -63,7 +84,7 @@ BatchResult merge_shards(const std::vector<std::filesystem::path>& shard_dirs, c
     require_input(std::filesystem::is_directory(dir), dir.string() + ": not a folder (expected a shard's --out folder)");
     require_input(ec || std::filesystem::weakly_canonical(dir) != out_canonical,
                   out_dir.string() + ": --out is one of the shard folders (merge writes into a folder of its own)");
-    Loaded s{dir, read_manifest(dir / "run.json"), {}};
+    Loaded s{dir, read_manifest(dir / "run.json")};
     const std::string run_json = (dir / "run.json").string();
     if (!shards.empty()) {
       const std::string diff = manifest_difference(s.manifest, shards.front().manifest, false);
@@ -88,50 +109,63 @@ BatchResult merge_shards(const std::vector<std::filesystem::path>& shard_dirs, c
                      "; the batch of " + shards.front().dir.string() + " has " + std::to_string(batch.shard.count) + " shards)");
   }
 
-  // Every shard complete: its lines whole, the trial indices exactly its own, in order.
+  // Every shard complete: its lines whole, the trial indices exactly its own, in order. Read one
+  // line at a time (10 000 default-scene trials are ~6 GB): the summary keeps summary_record()s.
+  std::vector<Json> records(static_cast<std::size_t>(batch.trials));
   for (auto& s : shards) {
     const auto path = s.dir / "trials.jsonl";
-    s.trials = read_jsonl(path);
     const Shard& shard = s.manifest.shard;
     const long long expected = shard.size(batch.trials);
     const std::string name = std::to_string(shard.index) + "/" + std::to_string(shard.count);
     std::unordered_map<long long, std::size_t> line_of;
-    for (std::size_t j = 0; j < s.trials.records.size(); ++j) {
+    std::ifstream is(path, std::ios::binary);
+    require_input(static_cast<bool>(is) || !std::filesystem::exists(path), path.string() + ": not readable");
+    std::string line;
+    std::size_t j = 0;
+    for (; std::getline(is, line); ++j) {
       const std::string where = path.string() + ":" + std::to_string(j + 1) + ": ";
-      const Json& r = s.trials.records[j];
+      require_input(!is.eof(), where + "truncated line (the shard was interrupted: run it again with --resume, then merge)");
+      Json r;
+      try {
+        r = Json::parse(line);
+      } catch (const Json::parse_error&) {
+        throw InputError(where + "not a JSON record (damaged file)");
+      }
       require_input(r.is_object() && r.contains("trial") && r["trial"].is_number_unsigned() && r.contains("seed") &&
                         r["seed"].is_number_unsigned(),
                     where + "not a trial record (expected keys 'trial' and 'seed')");
       const long long trial = r["trial"].get<long long>();
-      require_input(r["seed"].get<std::uint64_t>() == batch.seed, where + "trial of seed " +
-                                                                      std::to_string(r["seed"].get<std::uint64_t>()) +
-                                                                      ", the batch has seed " + std::to_string(batch.seed));
+      require_input(r["seed"].get<std::uint64_t>() == batch.seed,
+                    where + "trial of seed " + std::to_string(r["seed"].get<std::uint64_t>()) + ", the batch has seed " +
+                        std::to_string(batch.seed));
       const auto [seen, fresh] = line_of.emplace(trial, j + 1);
-      require_input(fresh,
-                    where + "trial " + std::to_string(trial) + " appears twice (also line " + std::to_string(seen->second) + ")");
-      require_input(static_cast<long long>(j) < expected && trial == shard.trial_at(static_cast<long long>(j)),
+      if (!fresh)
+        throw InputError(where + "trial " + std::to_string(trial) + " appears twice (also line " + std::to_string(seen->second) +
+                         ")");
+      const long long want = shard.trial_at(static_cast<long long>(j));
+      require_input(static_cast<long long>(j) < expected && trial == want,
                     where + "trial " + std::to_string(trial) + " does not belong here (shard " + name + " line " +
-                        std::to_string(j + 1) + " is trial " + std::to_string(shard.trial_at(static_cast<long long>(j))) + ")");
+                        std::to_string(j + 1) + " is trial " + std::to_string(want) + ")");
+      records[static_cast<std::size_t>(trial)] = summary_record(r);
     }
-    require_input(!s.trials.torn, path.string() + ":" + std::to_string(s.trials.lines.size() + 1) +
-                                      ": truncated line (the shard was interrupted: run it again with --resume, then merge)");
-    require_input(static_cast<long long>(s.trials.records.size()) == expected,
-                  path.string() + ": " + std::to_string(s.trials.records.size()) + " of shard " + name + "'s " +
-                      std::to_string(expected) + " trials (incomplete: run it again with --resume, then merge)");
+    require_input(!is.bad(), path.string() + ": read error");
+    require_input(static_cast<long long>(j) == expected,
+                  path.string() + ": " + std::to_string(j) + " of shard " + name + "'s " + std::to_string(expected) +
+                      " trials (incomplete: run it again with --resume, then merge)");
   }
 
-  // Interleave: trial i is line i / M of shard i mod M + 1.
-  std::vector<const Loaded*> order(static_cast<std::size_t>(batch.shard.count));
-  for (const auto& s : shards) order[static_cast<std::size_t>(s.manifest.shard.index - 1)] = &s;
-  std::vector<Json> records;
-  records.reserve(static_cast<std::size_t>(batch.trials));
+  // Interleave: trial i is line i / M of shard i mod M + 1 (the files were checked above).
+  std::vector<std::ifstream> inputs;
+  inputs.reserve(static_cast<std::size_t>(batch.shard.count));
+  for (int k = 1; k <= batch.shard.count; ++k)
+    inputs.emplace_back(shards[by_index.at(k)].dir / "trials.jsonl", std::ios::binary);
   std::filesystem::create_directories(out_dir);
   write_atomically(out_dir / "trials.jsonl", [&](std::ostream& os) {
+    std::string line;
     for (long long i = 0; i < batch.trials; ++i) {
-      const Loaded& s = *order[static_cast<std::size_t>(i % batch.shard.count)];
-      const auto j = static_cast<std::size_t>(i / batch.shard.count);
-      os << s.trials.lines[j] << '\n';
-      records.push_back(s.trials.records[j]);
+      auto& in = inputs[static_cast<std::size_t>(i % batch.shard.count)];
+      if (!std::getline(in, line)) throw std::runtime_error("merge: a shard's trials.jsonl changed while merging");
+      os << line << '\n';
     }
   });
 
@@ -140,9 +174,9 @@ BatchResult merge_shards(const std::vector<std::filesystem::path>& shard_dirs, c
   std::vector<Json> timings;
   for (const auto& s : shards) {
     const JsonlFile t = read_jsonl(s.dir / "timings.jsonl");
-    for (std::size_t j = 0; j < t.records.size(); ++j)
-      if (t.records[j].is_object() && t.records[j].contains("trial") && t.records[j]["trial"].is_number_unsigned())
-        timing_lines.emplace(t.records[j]["trial"].get<long long>(), t.lines[j]);
+    for (std::size_t k = 0; k < t.records.size(); ++k)
+      if (t.records[k].is_object() && t.records[k].contains("trial") && t.records[k]["trial"].is_number_unsigned())
+        timing_lines.emplace(t.records[k]["trial"].get<long long>(), t.lines[k]);
   }
   write_atomically(out_dir / "timings.jsonl", [&](std::ostream& os) {
     for (const auto& [trial, line] : timing_lines) {

@@ -73,7 +73,7 @@ std::string to_line(const Json& j) { return j.dump(-1, ' ', false, Json::error_h
 /// line cut off. Timings are cut to the trials kept.
 void load_for_resume(const std::filesystem::path& jsonl_path, const std::filesystem::path& timings_path, const Manifest& manifest,
                      std::vector<Json>& records, std::vector<Json>& timings) {
-  const JsonlFile trials = read_jsonl(jsonl_path);
+  const JsonlFile trials = read_jsonl(jsonl_path, /*keep_lines=*/false, summary_record);
   const long long count = manifest.shard.size(manifest.trials);
   require_input(static_cast<long long>(trials.records.size()) <= count,
                 jsonl_path.string() + ": " + std::to_string(trials.records.size()) + " trials, more than the " +
@@ -167,7 +167,7 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
       jsonl.append(line);
       timing_file.append(to_line(o.timings));
       // Kept as read back from the line, so this summary is the one resume and merge compute.
-      records.push_back(Json::parse(line));
+      records.push_back(summary_record(Json::parse(line)));
       timings.push_back(std::move(o.timings));
       ready.erase(ready.begin());
       ++written;

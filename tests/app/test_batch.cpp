@@ -74,6 +74,14 @@ TEST_F(BatchTest, SameSeedSameLogForAnyJobCountAndAfterResume) {
   const std::string log1 = read_text_file(o.out_dir / "trials.jsonl");
   const std::string summary1 = read_text_file(o.out_dir / "summary.json");
   EXPECT_EQ(count_lines(log1), 4u);
+  // Batches keep only summary_record()s of the trials in memory: the summary of the full records
+  // is the same.
+  std::vector<Json> full;
+  for (std::size_t p = 0; p < log1.size(); p = log1.find('\n', p) + 1) full.push_back(Json::parse(log1.substr(p, log1.find('\n', p) - p)));
+  Json expected = summarize(full, {});
+  expected["seed"] = 11;
+  expected["condition"] = "detected+possible";
+  EXPECT_EQ(s1, expected);
 
   o.jobs = 2;
   o.out_dir = fresh_dir("j2");
