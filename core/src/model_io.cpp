@@ -188,6 +188,7 @@ void emit_cylinder(YAML::Emitter& e, const CylindricalFeature& c) {
 std::string generic(const std::filesystem::path& p) { return p.generic_string(); }
 
 constexpr std::size_t kMaxWrittenPairs = 20000;
+constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
@@ -245,7 +246,7 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
                   [&](const YAML::Node& n, const std::string& k) { spec.extra_cylinders.push_back(parse_cylinder(ctx, n, k)); });
   if (root["grasps"])
     for_each_item(ctx, root["grasps"], "grasps", [&](const YAML::Node& n, const std::string& k) {
-      check_keys(ctx, n, k, {"contact_a", "contact_b", "approach", "jaw_opening"});
+      check_keys(ctx, n, k, {"contact_a", "contact_b", "approach", "approach_range", "jaw_opening", "quality"});
       GraspPoint g;
       g.contact_a_O = as_vec3(ctx, required(ctx, n, k, "contact_a"), k + ".contact_a");
       g.contact_b_O = as_vec3(ctx, required(ctx, n, k, "contact_b"), k + ".contact_b");
@@ -253,6 +254,31 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
                     ctx.where(n, k) + ": contact_a and contact_b must be distinct points");
       if (n["approach"]) g.approach_O = as_vec3(ctx, n["approach"], k + ".approach");
       if (g.approach_O.norm() > 0) g.approach_O.normalize();
+      if (n["approach_range"]) {
+        g.approach_range = as_double(ctx, n["approach_range"], k + ".approach_range");
+        require_input(g.approach_range >= 0 && g.approach_range <= kPi, ctx.where(n["approach_range"], k + ".approach_range") +
+                                                                            ": expected an angle in [0, pi] rad, got '" +
+                                                                            n["approach_range"].Scalar() + "'");
+        require_input(g.approach_O.norm() > 0, ctx.where(n["approach_range"], k + ".approach_range") +
+                                                   ": needs a non-zero approach (the middle of the range)");
+      }
+      if (n["quality"]) {
+        const YAML::Node qn = n["quality"];
+        const std::string qk = k + ".quality";
+        check_keys(ctx, qn, qk, {"score", "com_offset", "contact", "cone_margin"});
+        const auto in_range = [&](const char* key, double lo, double hi) {
+          const double v = as_double(ctx, required(ctx, qn, qk, key), qk + "." + key);
+          require_input(v >= lo && v <= hi, ctx.where(qn[key], qk + "." + key) + ": expected a value in [" + num(lo) + ", " +
+                                                num(hi) + "], got '" + qn[key].Scalar() + "'");
+          return v;
+        };
+        GraspQuality q;
+        q.score = in_range("score", 0.0, 1.0);
+        q.com_offset = in_range("com_offset", 0.0, 10.0);
+        q.contact = in_range("contact", 0.0, 1.0);
+        q.cone_margin = in_range("cone_margin", 0.0, kPi / 2);
+        g.quality = q;
+      }
       g.jaw_opening = positive(ctx, required(ctx, n, k, "jaw_opening"), k + ".jaw_opening");
       require_input(g.jaw_opening >= (g.contact_b_O - g.contact_a_O).norm(),
                     ctx.where(n["jaw_opening"], k + ".jaw_opening") + ": must be at least the contact distance " +
@@ -414,7 +440,16 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
       emit_vec(e, g.contact_b_O);
       e << YAML::Key << "approach" << YAML::Value;
       emit_vec(e, g.approach_O);
+      if (g.approach_O.norm() > 0) e << YAML::Key << "approach_range" << YAML::Value << num(g.approach_range);
       e << YAML::Key << "jaw_opening" << YAML::Value << num(g.jaw_opening);
+      if (g.quality) {
+        e << YAML::Key << "quality" << YAML::Value << YAML::Flow << YAML::BeginMap;
+        e << YAML::Key << "score" << YAML::Value << num(g.quality->score);
+        e << YAML::Key << "com_offset" << YAML::Value << num(g.quality->com_offset);
+        e << YAML::Key << "contact" << YAML::Value << num(g.quality->contact);
+        e << YAML::Key << "cone_margin" << YAML::Value << num(g.quality->cone_margin);
+        e << YAML::EndMap;
+      }
       e << YAML::EndMap;
     }
     e << YAML::EndSeq;

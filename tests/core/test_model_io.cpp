@@ -106,6 +106,34 @@ TEST(ModelIo, WriteThenLoadRoundTrips) {
   for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos);
 }
 
+TEST(ModelIo, SynthesizedGraspFieldsRoundTrip) {
+  const fs::path dir = temp_dir("grasps");
+  ModelFileSpec spec = spec_for_mesh(kModels / "block" / "block.stl", dir / "block.yaml");
+  GraspPoint g;
+  g.contact_a_O = Eigen::Vector3d(0, -0.0225, -0.004);
+  g.contact_b_O = Eigen::Vector3d(0, 0.0225, -0.004);
+  g.approach_O = Eigen::Vector3d(0, 0, -1);
+  g.approach_range = 1.25;
+  g.jaw_opening = 0.055;
+  g.quality = GraspQuality{0.875, 0.0041, 0.93, 0.43};
+  spec.grasps = {g};
+  const ObjectModel m = build_model(spec, dir, (dir / "block.yaml").string());
+  write_model_file(m, spec, dir / "block.yaml");
+  const ObjectModel back = load_model(dir / "block.yaml");
+  ASSERT_EQ(back.grasps.size(), 1u);
+  const GraspPoint& r = back.grasps[0];
+  EXPECT_EQ(r.approach_O, g.approach_O);
+  EXPECT_EQ(r.approach_range, 1.25);
+  ASSERT_TRUE(r.quality);
+  EXPECT_EQ(r.quality->score, 0.875);
+  EXPECT_EQ(r.quality->com_offset, 0.0041);
+  EXPECT_EQ(r.quality->contact, 0.93);
+  EXPECT_EQ(r.quality->cone_margin, 0.43);
+  EXPECT_THAT(read_text_file(dir / "block.yaml"),
+              HasSubstr("approach_range: 1.25\n    jaw_opening: 0.055\n    quality: {score: 0.875, com_offset: 0.0041, "
+                        "contact: 0.93, cone_margin: 0.43}"));
+}
+
 TEST(ModelIo, BareMeshSpecWritesALoadableModel) {
   const fs::path dir = temp_dir("bare");
   const ModelFileSpec spec = spec_for_mesh(kModels / "block" / "block.stl", dir / "block.yaml", 1.0, 2700.0);
@@ -226,6 +254,17 @@ TEST(ModelIoBadInput, OverrideMatchingNothing) {
 TEST(ModelIoBadInput, JawOpeningSmallerThanTheContactDistance) {
   EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_grasp.yaml"); }),
             (kData / "bad_grasp.yaml").string() + ":7: grasps[0].jaw_opening: must be at least the contact distance 0.03 m");
+}
+
+TEST(ModelIoBadInput, GraspQualityOutOfRange) {
+  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_grasp_quality.yaml"); }),
+            (kData / "bad_grasp_quality.yaml").string() + ":8: grasps[0].quality.score: expected a value in [0, 1], got '1.5'");
+}
+
+TEST(ModelIoBadInput, ApproachRangeWithoutAnApproach) {
+  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_approach_range.yaml"); }),
+            (kData / "bad_approach_range.yaml").string() +
+                ":8: grasps[0].approach_range: needs a non-zero approach (the middle of the range)");
 }
 
 TEST(ModelIoBadInput, MalformedYaml) {

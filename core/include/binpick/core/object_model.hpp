@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,13 +58,25 @@ struct FeaturePair {
   double angle = 0.0;  ///< rad, in [0, pi]
 };
 
+/// How good a synthesized grasp is (grasp_synthesis.hpp states how each term is measured).
+struct GraspQuality {
+  double score = 0.0;        ///< in [0, 1], higher is better: the mean of the three terms' normalized values
+  double com_offset = 0.0;   ///< m, distance of the centre of mass from the grasp axis
+  double contact = 0.0;      ///< in [0, 1], share of the finger pads' patch lying flat on the part (the worse side)
+  double cone_margin = 0.0;  ///< rad, the friction cone's half angle minus the larger normal-to-axis angle
+};
+
 /// A parallel-jaw grasp: the two contact points; the jaw closing axis is their difference.
-/// The approach direction is free about the jaw axis unless `approach_O` is non-zero.
+/// The approach direction is free about the jaw axis unless `approach_O` is non-zero; then the
+/// gripper may approach along `approach_O` turned about the jaw axis by at most `approach_range`
+/// (0 = exactly `approach_O`), the directions in which its fingers and palm clear the part.
 struct GraspPoint {
   Eigen::Vector3d contact_a_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d contact_b_O = Eigen::Vector3d::Zero();
   Eigen::Vector3d approach_O = Eigen::Vector3d::Zero();  ///< zero = any direction ⊥ jaw axis
+  double approach_range = 0.0;                           ///< rad in [0, pi], with a non-zero approach_O only
   double jaw_opening = 0.0;                              ///< opening before closing (contact distance + clearance), m
+  std::optional<GraspQuality> quality;                   ///< synthesized grasps carry it; hand-written ones need not
   [[nodiscard]] Eigen::Vector3d center_O() const { return 0.5 * (contact_a_O + contact_b_O); }
   [[nodiscard]] Eigen::Vector3d jaw_axis_O() const { return (contact_b_O - contact_a_O).normalized(); }
 };
