@@ -14,6 +14,8 @@ namespace {
 
 // Beyond this the "from above" straight line turns into a side approach the bin walls forbid.
 constexpr double kMaxTilt = 60.0 * M_PI / 180.0;
+// Rotations about a revolution axis at which a grasp's image is tried.
+constexpr int kContinuousSymmetrySamples = 12;
 
 }  // namespace
 
@@ -34,31 +36,55 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
                                              double rotation_step) {
   std::vector<GraspCandidate> out;
   const Eigen::Matrix3d R_WO = X_WO.linear();
+  // Symmetric images of each grasp (rotations about symmetry_center_O); a revolution axis is
+  // sampled every 30°, enough for the approach search below to find a jaw axis near horizontal.
+  std::vector<std::pair<Eigen::Matrix3d, int>> images;
   const std::size_t n_sym = std::max<std::size_t>(1, model.symmetries.size());
+  const bool continuous = model.continuous_symmetry_axis_O.squaredNorm() > 0;
+  const int n_cont = continuous ? kContinuousSymmetrySamples : 1;
+  for (int k = 0; k < n_cont; ++k) {
+    const Eigen::Matrix3d R_cont =
+        continuous ? Eigen::AngleAxisd(2.0 * M_PI * k / n_cont, model.continuous_symmetry_axis_O.normalized()).toRotationMatrix()
+                   : Eigen::Matrix3d::Identity();
+    for (std::size_t s = 0; s < n_sym; ++s)
+      images.emplace_back(R_cont * (model.symmetries.empty() ? Eigen::Matrix3d::Identity() : model.symmetries[s]),
+                          model.symmetries.empty() ? -1 : static_cast<int>(s));
+  }
+  const Eigen::Vector3d& c_O = model.symmetry_center_O;
   for (std::size_t g = 0; g < model.grasps.size(); ++g) {
     const GraspPoint& grasp = model.grasps[g];
     if ((grasp.contact_b_O - grasp.contact_a_O).norm() < 1e-9) continue;
-    // A model-given approach is exact; otherwise any direction normal to the jaw axis works.
-    const bool fixed_approach = grasp.approach_O.norm() > 1e-9;
-    const int n_rot = fixed_approach ? 0 : std::max(0, rotations);
-    for (std::size_t s = 0; s < n_sym; ++s) {
-      const Eigen::Matrix3d R_sym = model.symmetries.empty() ? Eigen::Matrix3d::Identity() : model.symmetries[s];
-      const Eigen::Vector3d p_W = X_WO * (R_sym * grasp.center_O());
+    // A model-given approach bounds the directions: approach_O turned about the jaw axis by at
+    // most approach_range (0 = exactly approach_O); otherwise any direction normal to the jaw axis.
+    const bool bounded = grasp.approach_O.norm() > 1e-9;
+    const double range = bounded ? std::clamp(grasp.approach_range, 0.0, M_PI) : M_PI;
+    for (const auto& [R_sym, s] : images) {
+      const Eigen::Vector3d p_W = X_WO * (R_sym * (grasp.center_O() - c_O) + c_O);
       const Eigen::Vector3d jaw_W = (R_WO * R_sym * grasp.jaw_axis_O()).normalized();
+      // Straight down projected onto the plane normal to the jaw axis: the closest to vertical.
+      const Eigen::Vector3d down_W = -Eigen::Vector3d::UnitZ() + jaw_W.z() * jaw_W;
       Eigen::Vector3d z0_W;
-      if (fixed_approach) {
+      double offset = 0.0;  // angle of z0 from the middle of the allowed range
+      if (bounded) {
         z0_W = R_WO * R_sym * grasp.approach_O;
         z0_W -= z0_W.dot(jaw_W) * jaw_W;
+        if (z0_W.norm() < 1e-6) continue;
+        z0_W.normalize();
+        if (range > 0.0 && down_W.norm() > 1e-6) {
+          // Turn towards straight down as far as the range allows.
+          const Eigen::Vector3d d = down_W.normalized();
+          offset = std::clamp(std::atan2(jaw_W.dot(z0_W.cross(d)), z0_W.dot(d)), -range, range);
+          z0_W = Eigen::AngleAxisd(offset, jaw_W) * z0_W;
+        }
       } else {
-        // Straight down projected onto the plane normal to the jaw axis: the closest allowed.
-        z0_W = -Eigen::Vector3d::UnitZ() + jaw_W.z() * jaw_W;
+        if (down_W.norm() < 1e-6) continue;  // jaw axis vertical: no approach from above
+        z0_W = down_W.normalized();
       }
-      if (z0_W.norm() < 1e-6) continue;  // jaw axis vertical: no approach from above
-      z0_W.normalize();
-      for (int k = 0; k <= 2 * n_rot; ++k) {
+      for (int k = 0; k <= 2 * std::max(0, rotations); ++k) {
         // 0, +1, -1, +2, -2, ... steps about the jaw axis.
         const int signed_k = (k + 1) / 2 * (k % 2 == 1 ? 1 : -1);
         const double angle = signed_k * rotation_step;
+        if (bounded && std::abs(offset + angle) > range + 1e-9) continue;
         const Eigen::Vector3d z_W = (Eigen::AngleAxisd(angle, jaw_W) * z0_W).normalized();
         const double tilt = std::acos(std::clamp(-z_W.z(), -1.0, 1.0));
         if (tilt > kMaxTilt) continue;
@@ -71,7 +97,7 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
           c.X_WG.translation() = p_W;
           c.jaw_opening = grasp.jaw_opening;
           c.grasp = static_cast<int>(g);
-          c.symmetry = model.symmetries.empty() ? -1 : static_cast<int>(s);
+          c.symmetry = s;
           c.flipped = f == 1;
           c.tilt = tilt;
           c.approach_rotation = angle;
@@ -85,7 +111,10 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
       }
     }
   }
-  std::stable_sort(out.begin(), out.end(), [](const GraspCandidate& a, const GraspCandidate& b) { return a.tilt < b.tilt; });
+  // The model lists its grasps best first: each grasp's approaches, most vertical first, before the next grasp.
+  std::stable_sort(out.begin(), out.end(), [](const GraspCandidate& a, const GraspCandidate& b) {
+    return a.grasp != b.grasp ? a.grasp < b.grasp : a.tilt < b.tilt;
+  });
   return out;
 }
 

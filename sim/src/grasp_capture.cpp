@@ -8,9 +8,10 @@ namespace binpick::sim {
 
 namespace {
 
-void consider(const GraspPoint& g, int index, const Eigen::Matrix3d& R_sym, const Pose& X_GO, double jaw_opening,
-              const GripperModel& gripper, CaptureResult& best) {
-  const Eigen::Vector3d c_G = X_GO * (R_sym * g.center_O());
+void consider(const GraspPoint& g, int index, const Eigen::Matrix3d& R_sym, const Eigen::Vector3d& symmetry_center_O,
+              const Pose& X_GO, double jaw_opening, const GripperModel& gripper, CaptureResult& best) {
+  // Symmetries rotate about the model's symmetry centre, not its origin.
+  const Eigen::Vector3d c_G = X_GO * (R_sym * (g.center_O() - symmetry_center_O) + symmetry_center_O);
   const Eigen::Vector3d axis_G = X_GO.linear() * (R_sym * (g.contact_b_O - g.contact_a_O));
   const double width = axis_G.norm();
   CaptureResult r;
@@ -42,7 +43,7 @@ CaptureResult evaluate_capture(const ObjectModel& model, const Pose& X_WO, const
                    : Eigen::Matrix3d::Identity();
     for (const auto& R_sym : symmetries) {
       for (std::size_t i = 0; i < model.grasps.size(); ++i)
-        consider(model.grasps[i], static_cast<int>(i), R_cont * R_sym, X_GO, jaw_opening, gripper, best);
+        consider(model.grasps[i], static_cast<int>(i), R_cont * R_sym, model.symmetry_center_O, X_GO, jaw_opening, gripper, best);
     }
   }
   return best;

@@ -158,6 +158,58 @@ TEST(PlanPick, TiltedJawAxisGivesTiltedApproachAndSteepOnesNone) {
   EXPECT_TRUE(grasp_candidates(m, steep, false).empty());
 }
 
+// The model lists its grasps best first: every approach of grasp 0 comes before grasp 1's, even
+// when grasp 1 is the more vertical.
+TEST(GraspCandidates, ModelGraspOrderComesBeforeTilt) {
+  ObjectModel m = testing::block_model();  // grasp 0: jaw along y_O
+  GraspPoint along_x;
+  along_x.contact_a_O = Eigen::Vector3d(-0.05, 0, 0);
+  along_x.contact_b_O = Eigen::Vector3d(0.05, 0, 0);
+  along_x.jaw_opening = 0.11;
+  m.grasps.push_back(along_x);
+  const Pose X_WO = at(0, 0, 0.05) * Pose(Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()));
+  const auto c = grasp_candidates(m, X_WO, false);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0].grasp, 0);
+  EXPECT_NEAR(c[0].tilt, 0.5, 1e-9);
+  EXPECT_EQ(c[1].grasp, 1);
+  EXPECT_NEAR(c[1].tilt, 0.0, 1e-9);
+}
+
+// A synthesized grasp allows the approaches within approach_range of approach_O only: turned
+// towards straight down as far as the range allows, and the turns beyond it left out.
+TEST(GraspCandidates, ApproachRangeBoundsTheDirections) {
+  ObjectModel m = testing::block_model();  // jaw along y_O
+  const Pose X_WO = at(0, 0, 0.05);
+  m.grasps[0].approach_O = Eigen::Vector3d(0, 0, -1);  // moving down
+  m.grasps[0].approach_range = 0.0;
+  EXPECT_EQ(grasp_candidates(m, X_WO, false, 2, 0.349).size(), 1u) << "exactly approach_O";
+  m.grasps[0].approach_range = 0.4;
+  const auto three = grasp_candidates(m, X_WO, false, 2, 0.349);
+  ASSERT_EQ(three.size(), 3u) << "0 and +-20 deg; +-40 deg lie outside the range";
+  EXPECT_NEAR(three[0].tilt, 0.0, 1e-9);
+  EXPECT_NEAR(three[1].tilt, 0.349, 1e-9);
+  m.grasps[0].approach_O = Eigen::Vector3d(1, 0, 0);  // moving sideways
+  m.grasps[0].approach_range = 0.7;
+  const auto one = grasp_candidates(m, X_WO, false, 2, 0.349);
+  ASSERT_EQ(one.size(), 1u) << "turned 0.7 rad down; 0.35 rad is tilted more than 60 deg";
+  EXPECT_NEAR(one[0].tilt, M_PI / 2 - 0.7, 1e-9);
+  EXPECT_NEAR(one[0].X_WG.linear().col(2).x(), std::cos(0.7), 1e-9);
+}
+
+// Symmetries rotate about the model's symmetry centre, not its origin.
+TEST(GraspCandidates, SymmetricImagesTurnAboutTheSymmetryCentre) {
+  ObjectModel m = testing::block_model();
+  m.grasps[0].contact_a_O = Eigen::Vector3d(0.02, -0.03, 0);
+  m.grasps[0].contact_b_O = Eigen::Vector3d(0.02, 0.03, 0);
+  m.symmetries = {Eigen::Matrix3d::Identity(), Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix()};
+  m.symmetry_center_O = Eigen::Vector3d(0.01, 0, 0);
+  const auto c = grasp_candidates(m, at(0, 0, 0.05), false);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_NEAR((c[0].X_WG.translation() - Eigen::Vector3d(0.02, 0, 0.05)).norm(), 0.0, 1e-12);
+  EXPECT_NEAR((c[1].X_WG.translation() - Eigen::Vector3d(0.0, 0, 0.05)).norm(), 0.0, 1e-12);
+}
+
 // A flat block under an overhanging box: the vertical line is blocked; the approach turned about
 // the jaw axis (here leaning in x) passes beside it. Turning never tilts the jaw axis itself.
 TEST(PlanPick, TurnedApproachPassesAnOverhangAndStartsAboveTheRim) {

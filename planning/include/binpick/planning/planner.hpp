@@ -32,12 +32,14 @@ struct GraspCandidate {
   double approach_rotation = 0.0;  ///< rad about the jaw axis away from the most vertical approach
 };
 
-/// Gripper poses for every grasp point of the model (and its symmetric images), the approach
-/// direction about the jaw axis closest to straight down (or the model's approach_O, which is
-/// kept exactly), and that direction turned about the jaw axis by ±k·rotation_step for
-/// k = 1..rotations; sorted by tilt (stable, so the most vertical comes first). Approaches tilted
-/// more than 60° from vertical are left out. With `flips` each grasp also appears with the jaw axis
-/// reversed (matters for the arm's wrist, not for the gripper's shape).
+/// Gripper poses for every grasp point of the model and its symmetric images (the discrete
+/// symmetries about symmetry_center_O; a revolution axis sampled every 30°): the approach
+/// direction about the jaw axis closest to straight down, and that direction turned about the jaw
+/// axis by ±k·rotation_step for k = 1..rotations. A grasp with an approach_O allows only
+/// directions within approach_range of it (0 = exactly approach_O). Ordered by the model's grasp
+/// order (model files list grasps best first), then by tilt (stable, so the most vertical comes
+/// first). Approaches tilted more than 60° from vertical are left out. With `flips` each grasp
+/// also appears with the jaw axis reversed (matters for the arm's wrist, not for the gripper's shape).
 std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pose& X_WO, bool flips, int rotations = 0,
                                              double rotation_step = 0.0);
 
