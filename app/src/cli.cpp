@@ -50,11 +50,25 @@ int run_cli(int argc, char** argv) {
   validate->add_option("scene", scene_path, "scene YAML file")->required();
 
   ModelCommand model_cmd;
-  auto* model = cli.add_subcommand("model", "Extract an object model (planes, cylinders, pairs, box, symmetries) from a mesh");
+  auto* model = cli.add_subcommand(
+      "model", "Extract an object model (planes, cylinders, pairs, box, symmetries, ranked grasps) from a mesh");
   model->add_option("mesh", model_cmd.mesh, "mesh file (STL, OBJ, PLY, DAE)")->required();
   model->add_option("--scale", model_cmd.scale, "unit scale to metres (0.001 for a mesh in mm)");
   model->add_option("--name", model_cmd.name, "model name (default: the file stem)");
   model->add_option("--out", model_cmd.out, "model file to write (YAML)");
+  model->add_option("--gripper", model_cmd.gripper,
+                    "gripper file (YAML: a scene's planning.gripper keys, plus friction and clearance) for grasp synthesis");
+  double max_opening = 0, friction = 0, clearance = 0;
+  int max_grasps = 0;
+  auto* max_opening_opt = model->add_option("--max-opening", max_opening, "m, the jaws' largest opening (default 0.16)")
+                              ->check(CLI::Range(0.001, 2.0));
+  auto* friction_opt = model->add_option("--friction", friction, "friction between finger pads and part (default 0.5)")
+                           ->check(CLI::Range(0.01, 10.0));
+  auto* clearance_opt = model->add_option("--clearance", clearance, "m the jaws open beyond the contacts (default 0.01)")
+                            ->check(CLI::Range(0.0, 1.0));
+  auto* max_grasps_opt =
+      model->add_option("--max-grasps", max_grasps, "keep the best N grasps (default 24)")->check(CLI::Range(1, 1000));
+  model->add_flag("--no-grasps", model_cmd.no_grasps, "do not synthesize grasps");
 
   RecognizeCommand rec_cmd;
   auto* recognize = cli.add_subcommand("recognize", "Recognize objects in a depth image from disk (real-sensor path)");
@@ -139,7 +153,13 @@ int run_cli(int argc, char** argv) {
   spdlog::set_pattern("binpick: %l: %v");
   auto dispatch = [&]() -> int {
     if (validate->parsed()) return validate_scene_files(scene_path);
-    if (model->parsed()) return run_model_command(model_cmd);
+    if (model->parsed()) {
+      if (max_opening_opt->count() > 0) model_cmd.max_opening = max_opening;
+      if (friction_opt->count() > 0) model_cmd.friction = friction;
+      if (clearance_opt->count() > 0) model_cmd.clearance = clearance;
+      if (max_grasps_opt->count() > 0) model_cmd.max_grasps = max_grasps;
+      return run_model_command(model_cmd);
+    }
     if (recognize->parsed()) return run_recognize_command(rec_cmd);
     if (merge->parsed()) return run_merge_command(merge_cmd);
 #ifdef BINPICK_WITH_SIM

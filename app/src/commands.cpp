@@ -4,6 +4,7 @@
 #include "binpick/app/images.hpp"
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
+#include "binpick/core/grasp_synthesis.hpp"
 #include "binpick/core/model_extract.hpp"
 #include "binpick/core/model_io.hpp"
 #include "binpick/planning/environment.hpp"
@@ -11,7 +12,10 @@
 #include "evaluation.hpp"
 #include "json_util.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <cstdio>
+#include <optional>
 
 namespace binpick::app {
 
@@ -34,13 +38,38 @@ int run_model_command(const ModelCommand& command) {
   const std::filesystem::path mesh_path = command.mesh;
   const std::string name = command.name.empty() ? mesh_path.stem().string() : command.name;
   // The file's path names the model in messages; the short name is what the model file records.
+  GripperModel gripper;
+  GraspSynthesisParams synthesis;
+  if (!command.gripper.empty()) {
+    const GripperFile file = load_gripper_file(command.gripper);
+    gripper = file.gripper;
+    if (file.friction) synthesis.friction = *file.friction;
+    if (file.clearance) synthesis.clearance = *file.clearance;
+  }
+  if (command.max_opening) gripper.max_opening = *command.max_opening;
+  if (command.friction) synthesis.friction = *command.friction;
+  if (command.clearance) synthesis.clearance = *command.clearance;
+  if (command.max_grasps) synthesis.max_grasps = *command.max_grasps;
+
   ObjectModel model = extract_model(load_mesh(mesh_path, command.scale), mesh_path.string());
   model.name = name;
   model.source = mesh_path;
+  std::optional<GraspSynthesis> synthesized;
+  if (!command.no_grasps) {
+    synthesized = synthesize_grasps(model, gripper, synthesis);
+    model.grasps = synthesized->grasps;
+  }
   std::fputs(describe_model(model).c_str(), stdout);
+  if (synthesized) {
+    std::fputs(describe_grasp_search(*synthesized, gripper, synthesis).c_str(), stdout);
+    std::fputs(describe_grasps(model.grasps).c_str(), stdout);
+    if (!synthesized->warning.empty()) spdlog::warn("{}", synthesized->warning);
+  }
   if (!command.out.empty()) {
-    write_model_file(model, spec_for_mesh(mesh_path, command.out, command.scale), command.out);
-    std::printf("wrote %s\n", command.out.c_str());
+    ModelFileSpec spec = spec_for_mesh(mesh_path, command.out, command.scale);
+    spec.grasps = model.grasps;
+    write_model_file(model, spec, command.out);
+    std::printf("wrote %s (%zu grasps)\n", command.out.c_str(), model.grasps.size());
   }
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <initializer_list>
 #include <sstream>
+#include <vector>
 
 namespace binpick {
 namespace {
@@ -27,6 +28,9 @@ class Parser {
 
   /// Every key of `map` must be one of `allowed`.
   void check_keys(const YAML::Node& map, const std::string& path, std::initializer_list<const char*> allowed) const {
+    check_keys(map, path, std::vector<const char*>(allowed));
+  }
+  void check_keys(const YAML::Node& map, const std::string& path, const std::vector<const char*>& allowed) const {
     if (!map.IsMap()) fail(map, path, "expected a mapping");
     for (const auto& kv : map) {
       const std::string key = kv.first.as<std::string>();
@@ -144,6 +148,20 @@ Pose parse_pose(const Parser& p, const YAML::Node& n, const std::string& path) {
   return pose_from_xyz_rpy(xyz, rpy);
 }
 
+// A gripper's keys: under planning.gripper in a scene, at the top level of a gripper file.
+const std::vector<const char*> kGripperKeys = {"palm_half_extents", "finger_half_extents", "max_opening",  "finger_reach",
+                                               "capture_along_jaw", "capture_across_jaw",  "capture_angle"};
+
+void parse_gripper(const Parser& p, const YAML::Node& g, const std::string& gp, GripperModel& gr) {
+  gr.palm_half_extents = p.vec3(g, gp, "palm_half_extents", gr.palm_half_extents, 1e-4, 1.0);
+  gr.finger_half_extents = p.vec3(g, gp, "finger_half_extents", gr.finger_half_extents, 1e-4, 1.0);
+  gr.max_opening = p.number(g, gp, "max_opening", gr.max_opening, 1e-3, 2.0);
+  gr.finger_reach = p.number(g, gp, "finger_reach", gr.finger_reach, 0.0, 0.2);
+  gr.capture_along_jaw = p.number(g, gp, "capture_along_jaw", gr.capture_along_jaw, 0.0, 0.5);
+  gr.capture_across_jaw = p.number(g, gp, "capture_across_jaw", gr.capture_across_jaw, 0.0, 0.5);
+  gr.capture_angle = p.number(g, gp, "capture_angle", gr.capture_angle, 0.0, M_PI);
+}
+
 void parse_sensor(const Parser& p, const YAML::Node& n, SensorParams& s) {
   const std::string path = "sensor";
   p.check_keys(n, path, {"preset",        "emitter_offset",   "shadow",        "shadow_tolerance",  "grazing_dropout",
@@ -219,17 +237,8 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   if (n["gripper"].IsDefined()) {
     const YAML::Node g = n["gripper"];
     const std::string gp = path + ".gripper";
-    p.check_keys(g, gp,
-                 {"palm_half_extents", "finger_half_extents", "max_opening", "finger_reach", "capture_along_jaw",
-                  "capture_across_jaw", "capture_angle"});
-    auto& gr = pl.gripper;
-    gr.palm_half_extents = p.vec3(g, gp, "palm_half_extents", gr.palm_half_extents, 1e-4, 1.0);
-    gr.finger_half_extents = p.vec3(g, gp, "finger_half_extents", gr.finger_half_extents, 1e-4, 1.0);
-    gr.max_opening = p.number(g, gp, "max_opening", gr.max_opening, 1e-3, 2.0);
-    gr.finger_reach = p.number(g, gp, "finger_reach", gr.finger_reach, 0.0, 0.2);
-    gr.capture_along_jaw = p.number(g, gp, "capture_along_jaw", gr.capture_along_jaw, 0.0, 0.5);
-    gr.capture_across_jaw = p.number(g, gp, "capture_across_jaw", gr.capture_across_jaw, 0.0, 0.5);
-    gr.capture_angle = p.number(g, gp, "capture_angle", gr.capture_angle, 0.0, M_PI);
+    p.check_keys(g, gp, kGripperKeys);
+    parse_gripper(p, g, gp, pl.gripper);
   }
   pl.approach_height = p.number(n, path, "approach_height", pl.approach_height, 0.0, 2.0);
   pl.lift_height = p.number(n, path, "lift_height", pl.lift_height, 0.0, 2.0);
@@ -359,6 +368,29 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
     scene.loop.shake_speed = p.number(l, "loop", "shake_speed", scene.loop.shake_speed, 0.0, 5.0);
   }
   return scene;
+}
+
+GripperFile load_gripper_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  require_input(std::filesystem::is_regular_file(path, ec), path.string() + ": gripper file not found");
+  const Parser p(path);
+  YAML::Node root;
+  try {
+    root = YAML::Load(read_text_file(path));
+  } catch (const YAML::Exception& e) {
+    throw InputError(path.string() + ":" + std::to_string(e.mark.line + 1) + ": invalid YAML: " + e.msg);
+  }
+  if (!root.IsMap())
+    throw InputError(path.string() + ": expected a YAML mapping of gripper keys (max_opening, finger_half_extents, ...)");
+  std::vector<const char*> keys = kGripperKeys;
+  keys.push_back("friction");
+  keys.push_back("clearance");
+  p.check_keys(root, "", keys);
+  GripperFile file;
+  parse_gripper(p, root, "", file.gripper);
+  if (root["friction"].IsDefined()) file.friction = p.number(root, "", "friction", 0.5, 0.01, 10.0);
+  if (root["clearance"].IsDefined()) file.clearance = p.number(root, "", "clearance", 0.01, 0.0, 1.0);
+  return file;
 }
 
 Scene load_scene(const std::filesystem::path& path) {

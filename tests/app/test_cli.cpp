@@ -1,16 +1,21 @@
 // The CLI's contract: exit 0 ok, 2 bad input with one line naming what is wrong, never a crash.
 #include "binpick/app/cli.hpp"
 #include "binpick/app/default_scene.hpp"
+#include "binpick/core/mesh.hpp"
+#include "binpick/core/model_io.hpp"
 #include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace binpick::app {
 namespace {
@@ -65,6 +70,88 @@ TEST(CliTest, EmbeddedDefaultSceneIsScenesDefaultYaml) {
   std::stringstream text;
   text << in.rdbuf();
   EXPECT_EQ(text.str(), std::string(kDefaultSceneYaml));
+}
+
+// `binpick model` on a bare mesh: grasps synthesized, printed and written best first; a gripper
+// file or flags change the gripper; bad ones exit 2 with one line.
+class CliModelTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = std::filesystem::temp_directory_path() / ("binpick_cli_model_" + std::to_string(::getpid()));
+    std::filesystem::remove_all(dir_);
+    std::filesystem::create_directories(dir_);
+    save_stl(make_box_mesh({0.02, 0.015, 0.012}), mesh());  // 40 x 30 x 24 mm
+  }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string mesh() const { return (dir_ / "box.stl").string(); }
+  std::string yaml() const { return (dir_ / "box.yaml").string(); }
+  std::filesystem::path dir_;
+};
+
+const std::string kGrippers = std::string(BINPICK_TEST_DATA) + "/grippers/";
+
+TEST_F(CliModelTest, PrintsAndWritesRankedGrasps) {
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"model", mesh(), "--out", yaml()}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  const ObjectModel m = load_model(yaml());
+  ASSERT_GE(m.grasps.size(), 3u);
+  EXPECT_NE(out.find("grasps: " + std::to_string(m.grasps.size()) + " synthesized for jaws opening to 160 mm"), std::string::npos)
+      << out;
+  EXPECT_NE(out.find("  g0   1.000      24.0"), std::string::npos) << "the best, across the 24 mm faces' centres\n" << out;
+  EXPECT_NE(out.find("wrote " + yaml() + " (" + std::to_string(m.grasps.size()) + " grasps)"), std::string::npos);
+  for (std::size_t i = 1; i < m.grasps.size(); ++i) {
+    ASSERT_TRUE(m.grasps[i].quality);
+    EXPECT_GE(m.grasps[i - 1].quality->score, m.grasps[i].quality->score);
+  }
+}
+
+TEST_F(CliModelTest, GripperFileAndFlagsSetTheGripper) {
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"model", mesh(), "--gripper", kGrippers + "narrow.yaml", "--max-grasps", "2", "--out", yaml()}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("opening to 50 mm (friction 0.3, clearance 5.0 mm)"), std::string::npos) << out;
+  const ObjectModel m = load_model(yaml());
+  ASSERT_EQ(m.grasps.size(), 2u);
+  for (const GraspPoint& g : m.grasps) EXPECT_LE(g.jaw_opening, 0.05 + 1e-12);
+  EXPECT_NEAR(m.grasps[0].jaw_opening, 0.024 + 0.005, 1e-9);
+}
+
+TEST_F(CliModelTest, TooWideForTheJawsWarnsAndWritesNoGrasps) {
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"model", mesh(), "--max-opening", "0.02", "--out", yaml()}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("binpick: warning: box: no grasp synthesized: the part is too wide for the jaws: its narrowest antipodal "
+                     "contact pair is 24.0 mm apart, which with the clearance of 10.0 mm needs an opening of 34.0 mm; the "
+                     "gripper opens to 20.0 mm\n"),
+            std::string::npos)
+      << out;
+  EXPECT_TRUE(load_model(yaml()).grasps.empty());
+}
+
+TEST_F(CliModelTest, BadGripperFilesAndFlagsExitTwoWithOneLine) {
+  const auto error_of = [&](std::vector<std::string> args) {
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    const int code = run(std::move(args));
+    testing::internal::GetCapturedStdout();
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_EQ(code, 2) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    return err;
+  };
+  EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "unknown_key.yaml"}),
+            "binpick: error: " + kGrippers +
+                "unknown_key.yaml:2: key 'finger_lenght': unknown key (expected one of: palm_half_extents, "
+                "finger_half_extents, max_opening, finger_reach, capture_along_jaw, capture_across_jaw, capture_angle, "
+                "friction, clearance)\n");
+  EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "out_of_range.yaml"}),
+            "binpick: error: " + kGrippers + "out_of_range.yaml:1: key 'max_opening': value -0.1 out of range [0.001, 2]\n");
+  EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "no_such_gripper.yaml"}),
+            "binpick: error: " + kGrippers + "no_such_gripper.yaml: gripper file not found\n");
+  EXPECT_NE(error_of({"model", mesh(), "--friction", "20"}).find("--friction"), std::string::npos);
+  EXPECT_NE(error_of({"model", mesh(), "--max-grasps", "0"}).find("--max-grasps"), std::string::npos);
+  EXPECT_NE(error_of({"model", mesh(), "--clearance", "abc"}).find("--clearance"), std::string::npos);
 }
 
 // What a new user sees first (`scripts/run`): the default trial picks, and writes its outputs.

@@ -22,6 +22,12 @@ struct ModelCommand {
   double scale = 1.0;
   std::string name;
   std::string out;
+  // Grasp synthesis: the gripper from a file (a scene's planning.gripper keys, plus friction and
+  // clearance), then each flag given overrides it.
+  std::string gripper;
+  std::optional<double> max_opening, friction, clearance;
+  std::optional<int> max_grasps;
+  bool no_grasps = false;
 };
 int run_model_command(const ModelCommand& command);
 

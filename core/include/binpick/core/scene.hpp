@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -160,6 +161,18 @@ struct Scene {
 Scene load_scene(const std::filesystem::path& path);
 /// Parses scene YAML text; `source` names it in messages and anchors relative paths.
 Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& source);
+
+/// A gripper file (`binpick model --gripper`): the keys of a scene's planning.gripper at the top
+/// level, plus what grasp synthesis needs beyond the gripper's shape.
+struct GripperFile {
+  GripperModel gripper;
+  std::optional<double> friction;   ///< Coulomb friction between finger pads and part
+  std::optional<double> clearance;  ///< m the jaws open beyond the contact distance
+};
+
+/// Loads and validates a gripper file; unknown keys, wrong types and values out of range throw
+/// InputError("<file>:<line>: key '<key>': <what is expected>").
+GripperFile load_gripper_file(const std::filesystem::path& path);
 
 /// Applies a sensor preset's values (ideal: every effect off).
 SensorParams sensor_preset(SensorPreset preset);

@@ -1,0 +1,1 @@
+max_opening: -0.1
