@@ -3,7 +3,9 @@
 #include "binpick/core/model_io.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/grasp_synthesis.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -310,8 +312,26 @@ GeneratedModel make_casting_model() {
   return g;
 }
 
+namespace {
+
+// The hand-written grasps first (the paper's choice for the casting), then the synthesized ones
+// that are not one of them again (contacts within 2 mm in either order, axes within 5°).
+std::vector<GraspPoint> hand_then_synthesized(const std::vector<GraspPoint>& hand, const std::vector<GraspPoint>& synthesized) {
+  std::vector<GraspPoint> out = hand;
+  const auto same = [](const GraspPoint& x, const GraspPoint& y) {
+    const bool contacts = ((x.contact_a_O - y.contact_a_O).norm() <= 0.002 && (x.contact_b_O - y.contact_b_O).norm() <= 0.002) ||
+                          ((x.contact_a_O - y.contact_b_O).norm() <= 0.002 && (x.contact_b_O - y.contact_a_O).norm() <= 0.002);
+    return contacts && std::abs(x.jaw_axis_O().dot(y.jaw_axis_O())) >= std::cos(5.0 * kPi / 180.0);
+  };
+  for (const GraspPoint& s : synthesized)
+    if (std::none_of(hand.begin(), hand.end(), [&](const GraspPoint& h) { return same(h, s); })) out.push_back(s);
+  return out;
+}
+
+}  // namespace
+
 void generate_project_models(const std::filesystem::path& models_dir) {
-  for (const GeneratedModel& g : {make_block_model(), make_casting_model()}) {
+  for (GeneratedModel g : {make_block_model(), make_casting_model()}) {
     const std::filesystem::path dir = models_dir / g.name;
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
@@ -321,6 +341,8 @@ void generate_project_models(const std::filesystem::path& models_dir) {
     // Extract from the files as written (float32 STL), exactly as load_model will.
     const std::filesystem::path yaml = dir / (g.name + ".yaml");
     const ObjectModel model = build_model(g.spec, dir, yaml.string());
+    // Grasps for the default gripper, ranked, after the hand-written ones.
+    g.spec.grasps = hand_then_synthesized(g.spec.grasps, synthesize_grasps(model, GripperModel{}).grasps);
     write_model_file(model, g.spec, yaml);
   }
 }

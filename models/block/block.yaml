@@ -13,6 +13,71 @@ grasps:
     contact_b: [0, 0.0225, -0.004]
     approach: [0, 0, 0]
     jaw_opening: 0.055
+  - contact_a: [0.000411167504, 0.000296954326, -0.0175000001]
+    contact_b: [0.000411167504, 0.000296954326, 0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.998746947, com_offset: 0.000148593864, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [-0.0010504187, 0.0225000009, -0.00159014786]
+    contact_b: [-0.0010504187, -0.0225000009, -0.00159014786]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0550000018
+    quality: {score: 0.987367911, com_offset: 0.00149798148, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [-0.00241717607, 0.00354745567, 0.0175000001]
+    contact_b: [-0.00241717607, 0.00354745567, -0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.964913707, com_offset: 0.00416072255, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [0.00434385446, -0.0225000009, -0.00308602152]
+    contact_b: [0.00434385446, 0.0225000009, -0.00308602152]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0550000018
+    quality: {score: 0.961781415, com_offset: 0.00453216667, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [0.0299999993, -6.96629647e-05, -0.00503691828]
+    contact_b: [-0.0299999993, -6.96629647e-05, -0.00503691828]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0699999987
+    quality: {score: 0.958854571, com_offset: 0.00407254421, contact: 0.979591837, cone_margin: 0.463647609}
+  - contact_a: [-0.0299999993, 0.00450000027, -0.00750000007]
+    contact_b: [0.0299999993, 0.00450000027, -0.00750000007]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0699999987
+    quality: {score: 0.935224484, com_offset: 0.00768143127, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [0.0238181813, -0.0225000009, -0.00765151526]
+    contact_b: [0.0238181813, 0.0225000009, -0.00765151526]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0550000018
+    quality: {score: 0.74645593, com_offset: 0.0244197037, contact: 0.857142857, cone_margin: 0.463647609}
+  - contact_a: [-0.0181481477, -0.00916666688, -0.0175000001]
+    contact_b: [-0.0181481477, -0.00916666688, 0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.702066086, com_offset: 0.0208099533, contact: 0.632653061, cone_margin: 0.463647609}
+  - contact_a: [-0.0196296292, 0.0149444451, -0.0175000001]
+    contact_b: [-0.0196296292, 0.0149444451, 0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.696628854, com_offset: 0.0246815436, contact: 0.714285714, cone_margin: 0.463647609}
+  - contact_a: [0.0151851848, 0.0140555562, -0.0175000001]
+    contact_b: [0.0151851848, 0.0140555562, 0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.693847586, com_offset: 0.0201711405, contact: 0.591836735, cone_margin: 0.463647609}
+  - contact_a: [-0.0189333329, 0.0225000009, -0.0119400001]
+    contact_b: [-0.0189333329, -0.0225000009, -0.0119400001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0550000018
+    quality: {score: 0.690759544, com_offset: 0.0221507443, contact: 0.632653061, cone_margin: 0.463647609}
+  - contact_a: [0.0151851848, -0.0141666672, -0.0175000001]
+    contact_b: [0.0151851848, -0.0141666672, 0.0175000001]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0450000001
+    quality: {score: 0.633938466, com_offset: 0.0208218603, contact: 0.428571429, cone_margin: 0.463647609}
+  - contact_a: [-0.0195333331, -0.0225000009, 0.00919841271]
+    contact_b: [-0.0195333331, 0.0225000009, 0.00919841271]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0550000018
+    quality: {score: 0.621306325, com_offset: 0.0223198479, contact: 0.428571429, cone_margin: 0.463647609}
 extracted:
   triangles: 32
   watertight: true

@@ -12,6 +12,141 @@ grasps:
     contact_b: [0.035, 0, 0]
     approach: [0, 0, 0]
     jaw_opening: 0.08
+  - contact_a: [0.0350000001, -0.000395695317, -0.0178469587]
+    contact_b: [-0.0350000001, -0.000395695317, -0.0178469587]
+    approach: [0, 0, -1]
+    approach_range: 2.61799388
+    jaw_opening: 0.0800000003
+    quality: {score: 0.981522214, com_offset: 0.00337396911, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [0, 0.0149999997, -0.0295740375]
+    contact_b: [0, -0.0160000008, -0.0295740375]
+    approach: [0, 0, 1]
+    approach_range: 1.57079633
+    jaw_opening: 0.0410000004
+    quality: {score: 0.954217142, com_offset: 0.008359765, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [0.0350000001, 0.00380555507, -0.038973336]
+    contact_b: [-0.0350000001, 0.00380555507, -0.038973336]
+    approach: [0, 0, 0]
+    jaw_opening: 0.0800000003
+    quality: {score: 0.900073468, com_offset: 0.018246181, contact: 1, cone_margin: 0.463647609}
+  - contact_a: [-0.0186666667, -0.0160000008, -0.0220453418]
+    contact_b: [-0.0186666667, 0.0149999997, -0.0220453418]
+    approach: [0.5, 0, 0.866025404]
+    approach_range: 0
+    jaw_opening: 0.0410000004
+    quality: {score: 0.892688574, com_offset: 0.0183524834, contact: 0.979591837, cone_margin: 0.463647609}
+  - contact_a: [0.0186666667, 0.0149999997, -0.0202659921]
+    contact_b: [0.0186666667, -0.0160000008, -0.0202659921]
+    approach: [-0.258819045, 0, 0.965925826]
+    approach_range: 0
+    jaw_opening: 0.0410000004
+    quality: {score: 0.889014475, com_offset: 0.0190233591, contact: 0.979591837, cone_margin: 0.463647609}
+  - contact_a: [0.0186666667, -0.0160000008, -0.0417406697]
+    contact_b: [0.0186666667, 0.0149999997, -0.0417406697]
+    approach: [-0.130526192, 0, 0.991444861]
+    approach_range: 1.96349541
+    jaw_opening: 0.0410000004
+    quality: {score: 0.806031694, com_offset: 0.0279649328, contact: 0.87755102, cone_margin: 0.463647609}
+  - contact_a: [-0.00350000057, 0.000500000082, -0.0900000036]
+    contact_b: [-0.00350000057, 0.000500000082, 0.0199036952]
+    approach: [0, 0, 0]
+    jaw_opening: 0.119903699
+    quality: {score: 0.805081065, com_offset: 0.00329552594, contact: 0.469387755, cone_margin: 0.463647609}
+  - contact_a: [-0.0233333334, -0.0160000008, -0.0417406697]
+    contact_b: [-0.0233333334, 0.0149999997, -0.0417406697]
+    approach: [0.382683432, 0, 0.923879533]
+    approach_range: 1.96349541
+    jaw_opening: 0.0410000004
+    quality: {score: 0.790376402, com_offset: 0.0308235259, contact: 0.87755102, cone_margin: 0.463647609}
+  - contact_a: [0.00274221021, -0.00149999962, -0.0900000036]
+    contact_b: [0.00274221021, -0.00149999962, 0.0199036952]
+    approach: [0, 0, 0]
+    jaw_opening: 0.119903699
+    quality: {score: 0.77805228, com_offset: 0.0032622753, contact: 0.387755102, cone_margin: 0.463647609}
+  - contact_a: [-0.0012962963, -0.0178607034, -0.00889130654]
+    contact_b: [-0.0012962963, 0.018916523, 0.00634233505]
+    approach: [0, 0.382683767, -0.923879394]
+    approach_range: 0
+    jaw_opening: 0.049807389
+    quality: {score: 0.771651424, com_offset: 0.0180946891, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [0.0025925926, -0.0186084477, 0.00708609397]
+    contact_b: [0.0025925926, 0.0181687843, -0.00814753428]
+    approach: [0, -0.382683432, -0.923879533]
+    approach_range: 0.523598776
+    jaw_opening: 0.049807389
+    quality: {score: 0.764448588, com_offset: 0.0194098503, contact: 0.612244898, cone_margin: 0.463647247}
+  - contact_a: [0.0012962963, -0.0199036952, -0.000798658157]
+    contact_b: [0.0012962963, 0.0199036952, -0.000798658157]
+    approach: [-0.130526192, 0, -0.991444861]
+    approach_range: 2.2252948
+    jaw_opening: 0.0498073904
+    quality: {score: 0.758549187, com_offset: 0.0204871047, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [-0.0181481482, 0.0180274126, -0.00848883528]
+    contact_b: [-0.0181481482, -0.0187498138, 0.00674480631]
+    approach: [0, -0.382683767, -0.923879394]
+    approach_range: 0.261799388
+    jaw_opening: 0.049807389
+    quality: {score: 0.728828517, com_offset: 0.0259139789, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [0.0255555552, -0.00172222225, -0.0579999983]
+    contact_b: [0.0255555552, -0.00172222225, 0.0199036952]
+    approach: [-1, 0, 0]
+    approach_range: 0.261799388
+    jaw_opening: 0.0879036935
+    quality: {score: 0.721984699, com_offset: 0.0259214831, contact: 0.591836735, cone_margin: 0.463647609}
+  - contact_a: [0.0220370371, -0.0178607034, -0.00889130654]
+    contact_b: [0.0220370371, 0.018916523, 0.00634233505]
+    approach: [0, 0.382683767, -0.923879394]
+    approach_range: 0
+    jaw_opening: 0.049807389
+    quality: {score: 0.713265186, com_offset: 0.0287557803, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [-0.0220370371, -0.0199036952, -0.000798658157]
+    contact_b: [-0.0220370371, 0.0199036952, -0.000798658157]
+    approach: [0.5, 0, -0.866025404]
+    approach_range: 2.0943951
+    jaw_opening: 0.0498073904
+    quality: {score: 0.707536741, com_offset: 0.0298017713, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [-0.0246296297, -0.0178607034, -0.00889130654]
+    contact_b: [-0.0246296297, 0.018916523, 0.00634233505]
+    approach: [0, 0.382683767, -0.923879394]
+    approach_range: 0
+    jaw_opening: 0.049807389
+    quality: {score: 0.704922105, com_offset: 0.0302791932, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [0.0220370371, 0.0199036952, 0.00137950045]
+    contact_b: [0.0220370371, -0.0199036952, 0.00137950045]
+    approach: [-0.5, 0, -0.866025404]
+    approach_range: 2.0943951
+    jaw_opening: 0.0498073904
+    quality: {score: 0.696598158, com_offset: 0.0317991123, contact: 0.612244898, cone_margin: 0.463647609}
+  - contact_a: [-0.0350000001, -0.0129166673, -0.0503333338]
+    contact_b: [0.0350000001, -0.0129166673, -0.0503333338]
+    approach: [0, 0.130526192, 0.991444861]
+    approach_range: 2.48709418
+    jaw_opening: 0.0800000003
+    quality: {score: 0.690420176, com_offset: 0.0316850375, contact: 0.591836735, cone_margin: 0.463647609}
+  - contact_a: [0.025925926, -0.0189998831, 0.00614108628]
+    contact_b: [0.025925926, 0.0177773433, -0.00909255531]
+    approach: [0, -0.382683767, -0.923879394]
+    approach_range: 0.261799388
+    jaw_opening: 0.049807389
+    quality: {score: 0.689081367, com_offset: 0.0319294985, contact: 0.591836735, cone_margin: 0.463647609}
+  - contact_a: [-0.00537568957, -0.00515743544, -0.0727405172]
+    contact_b: [-0.00537568949, 0.00400000019, -0.0721703961]
+    approach: [0, -0.0621374249, 0.998067603]
+    approach_range: 0.261799388
+    jaw_opening: 0.0191751657
+    quality: {score: 0.660343763, com_offset: 0.0513732119, contact: 0.959183673, cone_margin: 0.401470128}
+  - contact_a: [-0.0324074075, 0.000363026435, 0.0199036952]
+    contact_b: [-0.0324074075, 0.000363026435, -0.0579999983]
+    approach: [0.991444861, -0.130526192, 0]
+    approach_range: 0.130899694
+    jaw_opening: 0.0879036935
+    quality: {score: 0.599799749, com_offset: 0.0320840194, contact: 0.326530612, cone_margin: 0.463647609}
+  - contact_a: [0.0142777771, -0.00592736779, -0.0665810587]
+    contact_b: [0.0142777771, 0.00400000019, -0.0659630032]
+    approach: [0, -0.0621374344, 0.998067603]
+    approach_range: 0.261799388
+    jaw_opening: 0.0199465887
+    quality: {score: 0.553697379, com_offset: 0.0472455712, contact: 0.571428571, cone_margin: 0.401470119}
 extracted:
   triangles: 132
   watertight: true

@@ -54,8 +54,16 @@ TEST(ModelIo, BlockModelFile) {
   EXPECT_EQ(ignored, 1);
   EXPECT_EQ(usable_feature_count(m), 10);
   EXPECT_EQ(m.pairs.size(), 90u);
-  ASSERT_EQ(m.grasps.size(), 1u);
+  // The hand-written grasp first, then the synthesized ones, best first.
+  ASSERT_GE(m.grasps.size(), 5u);
   EXPECT_NEAR(m.grasps[0].jaw_opening, 0.055, 1e-12);
+  EXPECT_FALSE(m.grasps[0].quality);
+  for (std::size_t i = 1; i < m.grasps.size(); ++i) {
+    ASSERT_TRUE(m.grasps[i].quality);
+    if (i > 1) {
+      EXPECT_GE(m.grasps[i - 1].quality->score, m.grasps[i].quality->score);
+    }
+  }
   ASSERT_EQ(m.convex_parts.size(), 1u);
   EXPECT_NEAR(m.mass, 7200.0 * m.mesh.volume(), 1e-9);
   std::string why;
@@ -72,8 +80,16 @@ TEST(ModelIo, CastingModelFile) {
   EXPECT_NEAR(m.cylinders[0].half_length, 0.035, 1e-6);
   EXPECT_EQ(usable_feature_count(m), 14);
   EXPECT_EQ(m.pairs.size(), 14u * 13u);
-  ASSERT_EQ(m.grasps.size(), 1u);
+  // The paper's grasp first (§8), then the synthesized ones, best first.
+  ASSERT_GE(m.grasps.size(), 5u);
+  for (std::size_t i = 1; i < m.grasps.size(); ++i) {
+    ASSERT_TRUE(m.grasps[i].quality);
+    if (i > 1) {
+      EXPECT_GE(m.grasps[i - 1].quality->score, m.grasps[i].quality->score);
+    }
+  }
   const GraspPoint& g = m.grasps[0];
+  EXPECT_FALSE(g.quality) << "written by hand";
   // The contacts are the centres of the cylinder's end faces, which are model planes.
   for (const Eigen::Vector3d& c : {g.contact_a_O, g.contact_b_O}) {
     bool on_end_face = false;
