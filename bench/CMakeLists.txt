@@ -8,6 +8,7 @@ function(binpick_add_bench module)
   target_link_libraries(binpick_bench_${module} PRIVATE ${ARGN} benchmark::benchmark)
 endfunction()
 
+binpick_add_bench(core binpick::core)
 binpick_add_bench(recognition binpick::recognition binpick::core)
 binpick_add_bench(planning binpick::planning binpick::core)
 if(NOT BINPICK_CORE_ONLY)

@@ -59,6 +59,7 @@ def main():
     plan = gb_medians(os.path.join(out, "gb-planning.json"))
     rend = gb_medians(os.path.join(out, "gb-render.json"))
     sim = gb_medians(os.path.join(out, "gb-sim.json"))
+    core = gb_medians(os.path.join(out, "gb-core.json"))
 
     scenes = []
     for line in open(os.path.join(out, "scenes.txt")):
@@ -111,6 +112,9 @@ def main():
          "BM_RecognizeFeatures/20/1", None),
         ("planning, gripper only", gb(plan, "BM_PlanGripperOnly"), "BM_PlanGripperOnly", None),
         ("planning, with arm", gb(plan, "BM_PlanWithArm"), "BM_PlanWithArm", None),
+        ("grasp synthesis, casting (132 triangles)", gb(core, "BM_GraspSynthesisCasting"), "BM_GraspSynthesisCasting", None),
+        ("grasp synthesis, T-LESS obj_05 (25 614 triangles)", gb(core, "BM_GraspSynthesisTlessObj05/iterations:3"),
+         "BM_GraspSynthesisTlessObj05", None),
         ("render, ideal", gb(rend, "BM_RenderIdeal"), "BM_RenderIdeal", None),
         ("render, light-section sensing", gb(rend, "BM_SenseLightSection"), "BM_SenseLightSection", None),
         ("ground-truth visibility, 20 objects all moved", gb(rend, "BM_Visibility20AllMoved"), "BM_Visibility20AllMoved", None),

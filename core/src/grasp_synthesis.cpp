@@ -36,7 +36,7 @@ struct Candidate {
   int order = 0;       // generation order, for deterministic ties
 };
 
-// The grasp's axis and centre as the suppression compares them (after the symmetry images).
+// A grasp as the suppression compares it: its centre and its jaw axis (sign-free).
 struct GraspKey {
   Eigen::Vector3d centre;
   Eigen::Vector3d axis;
