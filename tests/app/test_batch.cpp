@@ -349,21 +349,22 @@ TEST(LineAppenderTest, WriteErrorNamesTheFile) {
   EXPECT_THROW(LineAppender("/nonexistent/folder/trials.jsonl"), InputError);
 }
 
-// A full disk (a 64 KiB tmpfs): the batch stops with exit 1 naming the file, the log keeps only
+// A full disk (a 256 KiB tmpfs): the batch stops with exit 1 naming the file, the log keeps only
 // complete lines, none reported done is missing, and after space is freed --resume completes it.
 TEST_F(BatchTest, FullDiskStopsNamingTheFileAndResumes) {
   const fs::path mnt = fs::temp_directory_path() / "binpick_batch_full_disk";
   ::umount2(mnt.c_str(), MNT_DETACH);  // left mounted by an earlier run that died
   fs::remove_all(mnt);
   fs::create_directories(mnt);
-  if (::geteuid() != 0 || ::mount("binpick_test", mnt.c_str(), "tmpfs", 0, "size=64k") != 0)
+  if (::geteuid() != 0 || ::mount("binpick_test", mnt.c_str(), "tmpfs", 0, "size=256k") != 0)
     GTEST_SKIP() << "cannot mount a tmpfs at " << mnt << " (needs root and CAP_SYS_ADMIN): the full-disk case is untested here";
   struct Unmount {
     fs::path at;
     ~Unmount() { ::umount(at.c_str()); }
   } unmount{mnt};
-  // Fill the tmpfs but for a little room: run.json fits, a few trial lines do not.
-  { std::ofstream(mnt / "ballast", std::ios::binary) << std::string(48 * 1024, 'x'); }
+  // Fill the tmpfs but for a little room: run.json fits, a few trial lines do not. Freed, it holds
+  // the whole batch with room to spare (three trials of four castings are ~80 KiB).
+  { std::ofstream(mnt / "ballast", std::ios::binary) << std::string(240 * 1024, 'x'); }
   const fs::path dir = mnt / "out";
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
