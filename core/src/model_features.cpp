@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numeric>
 #include <unordered_map>
 
@@ -61,6 +62,77 @@ Eigen::Vector3d canonical_axis(Eigen::Vector3d a) {
   int k = 0;
   a.cwiseAbs().maxCoeff(&k);
   return a[k] < 0 ? Eigen::Vector3d(-a) : a;
+}
+
+// Angular span of directions given as angles about an axis: 2π minus the largest gap between them.
+double angular_span(std::vector<double> ang) {
+  if (ang.empty()) return 0.0;
+  std::sort(ang.begin(), ang.end());
+  double gap = 2 * M_PI - (ang.back() - ang.front());
+  for (std::size_t i = 1; i < ang.size(); ++i) gap = std::max(gap, ang[i] - ang[i - 1]);
+  return 2 * M_PI - gap;
+}
+
+// A region's boundary (edges used by one of its triangles only) projected into a plane.
+struct Outline {
+  std::vector<Eigen::Vector2d> from, to;
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(1e300), hi = Eigen::Vector2d::Constant(-1e300);
+};
+
+Outline region_outline(const TriangleMesh& mesh, const std::vector<int>& tris, const Eigen::Vector3d& e1,
+                       const Eigen::Vector3d& e2) {
+  std::unordered_map<std::uint64_t, int> uses;
+  for (int t : tris)
+    for (int k = 0; k < 3; ++k) ++uses[edge_key(mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3])];
+  Outline o;
+  auto project = [&](int v) { return Eigen::Vector2d(mesh.vertices[v].dot(e1), mesh.vertices[v].dot(e2)); };
+  for (int t : tris)
+    for (int k = 0; k < 3; ++k) {
+      const int a = mesh.triangles[t][k], b = mesh.triangles[t][(k + 1) % 3];
+      if (uses[edge_key(a, b)] != 1) continue;
+      o.from.push_back(project(a));
+      o.to.push_back(project(b));
+      o.lo = o.lo.cwiseMin(o.from.back()).cwiseMin(o.to.back());
+      o.hi = o.hi.cwiseMax(o.from.back()).cwiseMax(o.to.back());
+    }
+  return o;
+}
+
+double point_segment_distance(const Eigen::Vector2d& p, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const Eigen::Vector2d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return (a + t * d - p).norm();
+}
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+double segment_distance(const Eigen::Vector2d& a0, const Eigen::Vector2d& a1, const Eigen::Vector2d& b0,
+                        const Eigen::Vector2d& b1) {
+  const double d1 = cross2(a1 - a0, b0 - a0), d2 = cross2(a1 - a0, b1 - a0);
+  const double d3 = cross2(b1 - b0, a0 - b0), d4 = cross2(b1 - b0, a1 - b0);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0))) return 0.0;
+  return std::min({point_segment_distance(a0, b0, b1), point_segment_distance(a1, b0, b1), point_segment_distance(b0, a0, a1),
+                   point_segment_distance(b1, a0, a1)});
+}
+
+// Smallest distance between two outlines in their plane; `limit` or more as soon as their bounds
+// are further apart than `limit`.
+double outline_gap(const Outline& a, const Outline& b, double limit) {
+  if (a.from.empty() || b.from.empty()) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector2d sep = (a.lo - b.hi).cwiseMax(b.lo - a.hi).cwiseMax(0.0);
+  if (sep.norm() > limit) return sep.norm();
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < a.from.size(); ++i) {
+    // Segments of b further than the best so far along either axis cannot do better.
+    const Eigen::Vector2d alo = a.from[i].cwiseMin(a.to[i]), ahi = a.from[i].cwiseMax(a.to[i]);
+    if (((alo - b.hi).cwiseMax(b.lo - ahi).cwiseMax(0.0)).norm() > std::min(best, limit)) continue;
+    for (std::size_t j = 0; j < b.from.size(); ++j) {
+      best = std::min(best, segment_distance(a.from[i], a.to[i], b.from[j], b.to[j]));
+      if (best <= 0.0) return 0.0;
+    }
+  }
+  return best;
 }
 
 }  // namespace
@@ -303,7 +375,9 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
               const Eigen::Vector3d& p = mesh.vertices[mesh.triangles[t][k]];
               worst = std::max(worst, std::abs((Eigen::Vector2d(p.dot(e1), p.dot(e2)) - c2).norm() - radius));
             }
-          if (worst <= tol) keep.push_back(g);
+          // A cylinder's facet normals are all ⊥ its axis; a patch of a sphere or a dome that fits a
+          // large circle has normals leaning along the axis as well.
+          if (worst <= tol && std::abs(regions[g].normal.dot(axis)) <= sin_axis) keep.push_back(g);
         }
         if (keep.size() != group.size()) {
           group = keep;
@@ -323,13 +397,9 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
         }
         // Facets of a tessellated cylinder span a noticeable angle; a fold of nearly flat
         // regions that happens to fit a huge circle is not a cylinder.
-        // Angular span of the facet normals about the axis: 2π minus the largest gap.
         std::vector<double> ang;
         for (int g : group) ang.push_back(std::atan2(regions[g].normal.dot(e2), regions[g].normal.dot(e1)));
-        std::sort(ang.begin(), ang.end());
-        double gap = 2 * M_PI - (ang.back() - ang.front());
-        for (std::size_t i = 1; i < ang.size(); ++i) gap = std::max(gap, ang[i] - ang[i - 1]);
-        if (a < params.min_cylinder_area || radius > mesh_size || 2 * M_PI - gap < params.min_cylinder_span) break;
+        if (a < params.min_cylinder_area || radius > mesh_size || angular_span(std::move(ang)) < params.min_cylinder_span) break;
         CylinderFound cf;
         cf.feature.axis_O = canonical_axis(axis);
         cf.feature.radius = radius;
@@ -366,36 +436,128 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
       found.erase(found.begin() + static_cast<std::ptrdiff_t>(j));
     }
 
-  // 3. Features, largest first (stable: ties keep region order, itself deterministic).
-  std::vector<int> plane_regions;
-  for (int r = 0; r < nr; ++r) {
-    if (cyl_of[r] >= 0) continue;
-    if (regions[r].area < params.min_plane_area) {
+  // Fillets are not features: below the radius recognition's cylinder fit accepts, or narrower
+  // (arc) or shorter (along the axis) than the normals of a few pixels need to turn across, a
+  // range finder sees no cylinder there, and no plane in their facets either.
+  constexpr int kFillet = -2;
+  for (std::size_t i = found.size(); i-- > 0;) {
+    const CylindricalFeature& c = found[i].feature;
+    const Eigen::Vector3d e1 = any_orthogonal(c.axis_O), e2 = c.axis_O.cross(e1);
+    std::vector<double> ang;
+    for (int g : found[i].regions) ang.push_back(std::atan2(regions[g].normal.dot(e2), regions[g].normal.dot(e1)));
+    const double span = angular_span(std::move(ang));
+    if (c.radius >= params.min_cylinder_radius && c.radius * std::min(span, M_PI) >= params.min_cylinder_width &&
+        2 * c.half_length >= params.min_cylinder_width)
+      continue;
+    ++out.fillets;
+    out.fillet_area += c.area;
+    for (int g : found[i].regions) cyl_of[g] = kFillet;
+    found.erase(found.begin() + static_cast<std::ptrdiff_t>(i));
+  }
+
+  // 3. Coplanar faces split by a groove, a slot, a chamfer or a seam become one face: the range
+  //    finder's region growing bridges a gap of a few pixels, so the scene shows one patch where
+  //    the mesh has several faces, and a patch larger than its model face fails pair matching's
+  //    size check. Seeds in order of area; a face takes the regions on the seed's plane that come
+  //    within coplanar_gap of one of its regions (so a face cut by two grooves joins up).
+  std::vector<int> free_regions;
+  for (int r = 0; r < nr; ++r)
+    if (cyl_of[r] == -1) free_regions.push_back(r);
+  std::stable_sort(free_regions.begin(), free_regions.end(), [&](int a, int b) { return regions[a].area > regions[b].area; });
+  std::vector<int> face_of(nr, -1);
+  std::vector<std::vector<int>> faces;
+  const double cos_coplanar = std::cos(params.coplanar_angle);
+  std::vector<std::vector<int>> verts_of(nr);
+  auto vertices_of = [&](int r) -> const std::vector<int>& {
+    if (verts_of[r].empty()) verts_of[r] = region_vertices({r});
+    return verts_of[r];
+  };
+  for (int seed : free_regions) {
+    if (face_of[seed] >= 0) continue;
+    face_of[seed] = static_cast<int>(faces.size());
+    faces.push_back({seed});
+    std::vector<int>& members = faces.back();
+    const Eigen::Vector3d n0 = regions[seed].normal;
+    const double d0 = n0.dot(regions[seed].centroid);
+    std::vector<int> candidates;
+    for (int r : free_regions) {
+      if (face_of[r] >= 0 || regions[r].normal.dot(n0) < cos_coplanar) continue;
+      bool on_plane = true;
+      for (int v : vertices_of(r))
+        if (std::abs(n0.dot(mesh.vertices[v]) - d0) > params.coplanar_offset) {
+          on_plane = false;
+          break;
+        }
+      if (on_plane) candidates.push_back(r);
+    }
+    if (candidates.empty()) continue;
+    const Eigen::Vector3d e1 = any_orthogonal(n0), e2 = n0.cross(e1);
+    std::unordered_map<int, Outline> outlines;
+    auto outline = [&](int r) -> const Outline& {
+      auto it = outlines.find(r);
+      if (it == outlines.end()) it = outlines.emplace(r, region_outline(mesh, regions[r].tris, e1, e2)).first;
+      return it->second;
+    };
+    for (std::size_t i = 0; i < members.size(); ++i) {
+      const Outline& a = outline(members[i]);
+      for (int c : candidates) {
+        if (face_of[c] >= 0 || outline_gap(a, outline(c), params.coplanar_gap) > params.coplanar_gap) continue;
+        face_of[c] = face_of[seed];
+        members.push_back(c);
+      }
+    }
+  }
+
+  // 4. Features, largest first (stable: ties keep the seeds' order, itself deterministic).
+  struct Face {
+    std::vector<int> regions;
+    double area = 0.0;
+  };
+  std::vector<Face> kept;
+  for (const auto& members : faces) {
+    Face f{members, 0.0};
+    for (int r : members) f.area += regions[r].area;
+    if (f.area < params.min_plane_area) {
       ++out.small_faces;
-      out.small_face_area += regions[r].area;
+      out.small_face_area += f.area;
       continue;
     }
-    plane_regions.push_back(r);
+    kept.push_back(std::move(f));
   }
-  std::stable_sort(plane_regions.begin(), plane_regions.end(), [&](int a, int b) { return regions[a].area > regions[b].area; });
-  for (int r : plane_regions) {
-    const Region& R = regions[r];
+  std::stable_sort(kept.begin(), kept.end(), [](const Face& a, const Face& b) { return a.area > b.area; });
+  for (const Face& f : kept) {
     PlanarFeature p;
-    p.normal_O = R.normal;
-    p.offset = R.normal.dot(R.centroid);
-    p.area = R.area;
-    p.centroid_O = R.centroid;
+    std::vector<int> tris;
+    if (f.regions.size() == 1) {
+      const Region& R = regions[f.regions[0]];
+      p.normal_O = R.normal;
+      p.centroid_O = R.centroid;
+      tris = R.tris;
+    } else {
+      Eigen::Vector3d nsum = Eigen::Vector3d::Zero(), csum = Eigen::Vector3d::Zero();
+      for (int r : f.regions) {
+        nsum += regions[r].area * regions[r].normal;
+        csum += regions[r].area * regions[r].centroid;
+        tris.insert(tris.end(), regions[r].tris.begin(), regions[r].tris.end());
+      }
+      std::sort(tris.begin(), tris.end());
+      p.normal_O = nsum.normalized();
+      p.centroid_O = csum / f.area;
+    }
+    p.offset = p.normal_O.dot(p.centroid_O);
+    p.area = f.area;
     std::vector<Eigen::Vector3d> pts;
-    for (int v : region_vertices({r})) pts.push_back(mesh.vertices[v]);
+    for (int v : region_vertices(f.regions)) pts.push_back(mesh.vertices[v]);
     fit_covering_rectangle(p, pts);
     // Slivers (a fillet or a facet of a curved surface) are too narrow for a range sensor to fit.
     if (2 * p.rect_half_v < params.min_plane_width) {
       ++out.small_faces;
-      out.small_face_area += R.area;
+      out.small_face_area += f.area;
       continue;
     }
+    out.merged_faces += static_cast<int>(f.regions.size()) - 1;
     out.planes.push_back(p);
-    out.plane_triangles.push_back(R.tris);
+    out.plane_triangles.push_back(std::move(tris));
   }
   std::vector<int> cyl_order(found.size());
   std::iota(cyl_order.begin(), cyl_order.end(), 0);

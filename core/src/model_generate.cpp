@@ -274,6 +274,25 @@ void check_closed(const TriangleMesh& m, const std::string& what) {
 
 }  // namespace
 
+TriangleMesh make_prism_mesh(const std::vector<Eigen::Vector2d>& profile_yz, double half_length) {
+  const int n = static_cast<int>(profile_yz.size());
+  if (n < 3 || !(half_length > 0)) throw std::logic_error("make_prism_mesh: needs 3 profile points and a length");
+  TriangleMesh m;
+  for (int side = 0; side < 2; ++side)
+    for (const auto& p : profile_yz) m.vertices.emplace_back(side == 0 ? half_length : -half_length, p.x(), p.y());
+  for (int i = 0; i < n; ++i) {
+    const int j = (i + 1) % n;  // +x cap vertex i, -x cap vertex n + i
+    m.triangles.emplace_back(i, n + i, n + j);
+    m.triangles.emplace_back(i, n + j, j);
+  }
+  for (const auto& t : ear_clip(profile_yz)) {
+    m.triangles.emplace_back(t[0], t[1], t[2]);
+    m.triangles.emplace_back(n + t[0], n + t[2], n + t[1]);
+  }
+  check_closed(m, "make_prism_mesh");
+  return m;
+}
+
 GeneratedModel make_block_model() {
   GeneratedModel g;
   g.name = "block";

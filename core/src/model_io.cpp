@@ -3,6 +3,7 @@
 
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
+#include "binpick/core/model_recognizability.hpp"
 
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
@@ -185,12 +186,77 @@ void emit_cylinder(YAML::Emitter& e, const CylindricalFeature& c) {
   e << YAML::EndMap;
 }
 
+void emit_recognizability(YAML::Emitter& e, const Recognizability& r) {
+  e << YAML::Key << "recognizability" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "usable_planes" << YAML::Value << r.usable_planes;
+  e << YAML::Key << "usable_cylinders" << YAML::Value << r.usable_cylinders;
+  e << YAML::Key << "small_features" << YAML::Value << r.small_features;
+  e << YAML::Key << "pairs" << YAML::Value << r.pairs;
+  e << YAML::Key << "pair_classes" << YAML::Value << YAML::BeginSeq;
+  for (const auto& c : r.pair_classes) {
+    e << YAML::Flow << YAML::BeginMap;
+    e << YAML::Key << "kind" << YAML::Value << c.name();
+    e << YAML::Key << "rotations" << YAML::Value << c.rotations;
+    if (c.about_revolution_axis) e << YAML::Key << "free_turn" << YAML::Value << "revolution symmetry";
+    e << YAML::Key << "translations" << YAML::Value << c.translations;
+    e << YAML::Key << "voted" << YAML::Value << c.voted;
+    e << YAML::Key << "count" << YAML::Value << c.count;
+    e << YAML::EndMap;
+  }
+  e << YAML::EndSeq;
+  e << YAML::Key << "posing_pairs" << YAML::Value << r.posing_pairs;
+  e << YAML::Key << "translations" << YAML::Value << r.translations;
+  e << YAML::Key << "poseable" << YAML::Value << r.poseable();
+  e << YAML::Key << "warnings" << YAML::Value;
+  if (r.warnings.empty()) e << YAML::Flow;
+  e << YAML::BeginSeq;
+  for (const auto& w : r.warnings) e << YAML::DoubleQuoted << w;
+  e << YAML::EndSeq;
+  e << YAML::EndMap;
+}
+
 std::string generic(const std::filesystem::path& p) { return p.generic_string(); }
+
+// The recognizability block of `binpick model`: usable features, pairs by the DOF they fix, warnings.
+std::string describe_recognizability(const ObjectModel& model) {
+  const RecognizabilityParams params;
+  const Recognizability r = recognizability(model, params);
+  std::ostringstream os;
+  char line[256];
+  std::snprintf(line, sizeof line,
+                "  recognizability  %d usable features (%d planes, %d cylinders), %d smaller than %.1f cm², %d ignored\n",
+                r.usable_planes + r.usable_cylinders, r.usable_planes, r.usable_cylinders, r.small_features,
+                params.min_area * 1e4, r.ignored_features);
+  os << line;
+  if (!r.pair_classes.empty()) {
+    os << "    pairs of usable features         count  rotations  translations  voted\n";
+    for (const auto& c : r.pair_classes) {
+      std::snprintf(line, sizeof line, "    %-30s %7d  %d%-9s  %12d  %s\n", c.name().c_str(), c.count, c.rotations,
+                    c.about_revolution_axis ? " + sym" : "", c.translations, c.voted ? "yes" : "no");
+      os << line;
+    }
+  }
+  std::snprintf(line, sizeof line,
+                "  posing pairs     %lld of %lld fix the orientation in a vote; all features fix %d of 3 translations\n",
+                r.posing_pairs, r.pairs, r.translations);
+  os << line;
+  for (const auto& w : r.warnings) os << "  WARNING: " << w << "\n";
+  return os.str();
+}
 
 constexpr std::size_t kMaxWrittenPairs = 20000;
 constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
+
+ModelExtractParams ExtractionKeys::applied_to(ModelExtractParams params) const {
+  params.coplanar_angle = coplanar_angle.value_or(params.coplanar_angle);
+  params.coplanar_offset = coplanar_offset.value_or(params.coplanar_offset);
+  params.coplanar_gap = coplanar_gap.value_or(params.coplanar_gap);
+  params.min_cylinder_radius = min_cylinder_radius.value_or(params.min_cylinder_radius);
+  params.min_cylinder_width = min_cylinder_width.value_or(params.min_cylinder_width);
+  return params;
+}
 
 ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
   const Ctx ctx{model_yaml.string()};
@@ -204,7 +270,7 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
   require_input(root.IsMap(), ctx.file + ":1: expected a mapping with keys name, mesh, scale, density or mass, ...");
   check_keys(ctx, root, "",
              {"name", "mesh", "scale", "density", "mass", "convex_parts", "plane_overrides", "cylinder_overrides", "extra_planes",
-              "extra_cylinders", "grasps", "extracted"});
+              "extra_cylinders", "grasps", "extraction", "extracted"});
   ModelFileSpec spec;
   spec.name = root["name"] ? as_string(ctx, root["name"], "name") : model_yaml.stem().string();
   spec.mesh = as_string(ctx, required(ctx, root, "", "mesh"), "mesh");
@@ -285,18 +351,38 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
                         num((g.contact_b_O - g.contact_a_O).norm()) + " m");
       spec.grasps.push_back(g);
     });
+  if (root["extraction"]) {
+    const YAML::Node x = root["extraction"];
+    check_keys(ctx, x, "extraction",
+               {"coplanar_angle", "coplanar_offset", "coplanar_gap", "min_cylinder_radius", "min_cylinder_width"});
+    auto in_range = [&](const char* key, double hi, const char* unit) -> std::optional<double> {
+      const YAML::Node n = x[key];
+      if (!n) return std::nullopt;
+      const std::string k = std::string("extraction.") + key;
+      const double v = as_double(ctx, n, k);
+      require_input(v >= 0.0 && v <= hi,
+                    ctx.where(n, k) + ": expected a number in [0, " + num(hi) + "] " + unit + ", got '" + n.Scalar() + "'");
+      return v;
+    };
+    spec.extraction.coplanar_angle = in_range("coplanar_angle", 0.35, "rad");
+    spec.extraction.coplanar_offset = in_range("coplanar_offset", 0.005, "m");
+    spec.extraction.coplanar_gap = in_range("coplanar_gap", 0.05, "m");
+    spec.extraction.min_cylinder_radius = in_range("min_cylinder_radius", 0.1, "m");
+    spec.extraction.min_cylinder_width = in_range("min_cylinder_width", 0.1, "m");
+  }
   if (root["extracted"]) {
     const YAML::Node x = root["extracted"];
-    check_keys(ctx, x, "extracted",
-               {"triangles", "watertight", "area", "volume", "mass", "diameter", "planes", "cylinders", "pair_count", "pairs",
-                "boundary_box", "symmetry_center", "continuous_symmetry_axis", "symmetries", "usable_features"});
+    check_keys(
+        ctx, x, "extracted",
+        {"triangles", "watertight", "area", "volume", "mass", "diameter", "planes", "cylinders", "pair_count", "pairs",
+         "boundary_box", "symmetry_center", "continuous_symmetry_axis", "symmetries", "usable_features", "recognizability"});
   }
   return spec;
 }
 
 ObjectModel build_model(const ModelFileSpec& spec, const std::filesystem::path& base_dir, const std::string& source,
                         const ModelExtractParams& params_in, std::vector<std::string>* warnings) {
-  ModelExtractParams params = params_in;
+  ModelExtractParams params = spec.extraction.applied_to(params_in);
   if (spec.density) params.density = *spec.density;
   const std::filesystem::path mesh_path = base_dir / spec.mesh;
   TriangleMesh mesh = load_mesh(mesh_path, spec.scale);
@@ -454,6 +540,14 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
     }
     e << YAML::EndSeq;
   }
+  const ModelExtractParams tolerances = spec.extraction.applied_to({});
+  e << YAML::Key << "extraction" << YAML::Value << YAML::BeginMap;
+  e << YAML::Key << "coplanar_angle" << YAML::Value << num(tolerances.coplanar_angle);
+  e << YAML::Key << "coplanar_offset" << YAML::Value << num(tolerances.coplanar_offset);
+  e << YAML::Key << "coplanar_gap" << YAML::Value << num(tolerances.coplanar_gap);
+  e << YAML::Key << "min_cylinder_radius" << YAML::Value << num(tolerances.min_cylinder_radius);
+  e << YAML::Key << "min_cylinder_width" << YAML::Value << num(tolerances.min_cylinder_width);
+  e << YAML::EndMap;
   e << YAML::Key << "extracted" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "triangles" << YAML::Value << model.mesh.triangles.size();
   e << YAML::Key << "watertight" << YAML::Value << model.mesh.is_watertight();
@@ -492,6 +586,7 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
   e << YAML::Key << "symmetries" << YAML::Value << YAML::BeginSeq;
   for (const auto& R : model.symmetries) emit_matrix(e, R);
   e << YAML::EndSeq;
+  emit_recognizability(e, recognizability(model));
   e << YAML::EndMap;
   e << YAML::EndMap;
   require_input(e.good(), model_yaml.string() + ": internal YAML emitter error: " + e.GetLastError());
@@ -576,6 +671,7 @@ std::string describe_model(const ObjectModel& model) {
                   2e3 * c.half_length, c.ignore ? "yes" : "");
     os << line;
   }
+  os << describe_recognizability(model);
   return os.str();
 }
 

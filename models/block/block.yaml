@@ -78,6 +78,12 @@ grasps:
     approach: [0, 0, 0]
     jaw_opening: 0.0550000018
     quality: {score: 0.621306325, com_offset: 0.0223198479, contact: 0.428571429, cone_margin: 0.463647609}
+extraction:
+  coplanar_angle: 0.02
+  coplanar_offset: 0.0005
+  coplanar_gap: 0.003
+  min_cylinder_radius: 0.005
+  min_cylinder_width: 0.008
 extracted:
   triangles: 32
   watertight: true
@@ -288,3 +294,15 @@ extracted:
   continuous_symmetry_axis: [0, 0, 0]
   symmetries:
     - [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  recognizability:
+    usable_planes: 9
+    usable_cylinders: 0
+    small_features: 1
+    pairs: 36
+    pair_classes:
+      - {kind: "plane-plane, non-parallel", rotations: 3, translations: 2, voted: true, count: 34}
+      - {kind: "plane-plane, parallel", rotations: 2, translations: 1, voted: false, count: 2}
+    posing_pairs: 34
+    translations: 3
+    poseable: true
+    warnings: []

@@ -147,6 +147,12 @@ grasps:
     approach_range: 0.261799388
     jaw_opening: 0.0199465887
     quality: {score: 0.553697379, com_offset: 0.0472455712, contact: 0.571428571, cone_margin: 0.401470119}
+extraction:
+  coplanar_angle: 0.02
+  coplanar_offset: 0.0005
+  coplanar_gap: 0.003
+  min_cylinder_radius: 0.005
+  min_cylinder_width: 0.008
 extracted:
   triangles: 132
   watertight: true
@@ -473,3 +479,18 @@ extracted:
   continuous_symmetry_axis: [0, 0, 0]
   symmetries:
     - [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
+  recognizability:
+    usable_planes: 11
+    usable_cylinders: 1
+    small_features: 2
+    pairs: 66
+    pair_classes:
+      - {kind: "plane-cylinder, non-parallel", rotations: 3, translations: 3, voted: true, count: 1}
+      - {kind: "plane-plane, non-parallel", rotations: 3, translations: 2, voted: true, count: 46}
+      - {kind: "plane-cylinder, non-parallel", rotations: 3, translations: 2, voted: true, count: 7}
+      - {kind: "plane-cylinder, parallel", rotations: 2, translations: 3, voted: false, count: 3}
+      - {kind: "plane-plane, parallel", rotations: 2, translations: 1, voted: false, count: 9}
+    posing_pairs: 54
+    translations: 3
+    poseable: true
+    warnings: []

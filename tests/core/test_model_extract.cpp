@@ -158,6 +158,96 @@ TEST(ModelExtract, BoundaryBoxIsTightAndContainsTheMesh) {
   }
 }
 
+// A 40 × 10 mm (y × z) bar profile, 30 mm long in x, with a groove `width` wide and 1 mm deep
+// across its top face.
+TriangleMesh grooved_bar(double width) {
+  const double w = 0.5 * width;
+  return make_prism_mesh(
+      {{-0.020, -0.005}, {0.020, -0.005}, {0.020, 0.005}, {w, 0.005}, {w, 0.004}, {-w, 0.004}, {-w, 0.005}, {-0.020, 0.005}},
+      0.015);
+}
+
+// A 40 × 20 mm profile, 30 mm long in x unless given, whose +y +z corner is rounded with `radius`
+// (16 facets over the quarter turn).
+TriangleMesh rounded_corner_bar(double radius, double length = 0.030) {
+  std::vector<Eigen::Vector2d> profile{{-0.020, -0.010}, {0.020, -0.010}};
+  for (int k = 0; k <= 16; ++k) {
+    const double a = 0.5 * M_PI * k / 16;
+    profile.emplace_back(0.020 - radius + radius * std::cos(a), 0.010 - radius + radius * std::sin(a));
+  }
+  profile.emplace_back(-0.020, 0.010);
+  return make_prism_mesh(profile, 0.5 * length);
+}
+
+int planes_facing(const MeshFeatures& f, const Eigen::Vector3d& n) {
+  int k = 0;
+  for (const auto& p : f.planes) k += p.normal_O.dot(n) > 0.999 ? 1 : 0;
+  return k;
+}
+
+TEST(ModelExtract, AFaceSplitByAOneMillimetreGrooveIsOneFeature) {
+  const TriangleMesh mesh = grooved_bar(0.001);
+  const MeshFeatures f = extract_features(mesh);
+  // Top (both halves), bottom, two sides, two ends; the groove's walls and floor are 1 mm slivers.
+  ASSERT_EQ(f.planes.size(), 6u);
+  EXPECT_EQ(f.merged_faces, 1);
+  ASSERT_EQ(planes_facing(f, Eigen::Vector3d::UnitZ()), 1);
+  const PlanarFeature& top = f.planes[1];  // 39 × 30 mm, after the bottom's 40 × 30
+  EXPECT_NEAR(top.normal_O.z(), 1.0, 1e-12);
+  EXPECT_NEAR(top.offset, 0.005, 1e-12);
+  EXPECT_NEAR(top.area, 0.039 * 0.030, 1e-12) << "the true area, not the rectangle's";
+  EXPECT_NEAR(2 * top.rect_half_u, 0.040, 1e-12) << "the rectangle covers both halves";
+  EXPECT_NEAR(2 * top.rect_half_v, 0.030, 1e-12);
+  EXPECT_NEAR(top.centroid_O.y(), 0.0, 1e-12);
+  expect_rectangles_cover_faces(mesh, f);
+}
+
+TEST(ModelExtract, CoplanarFacesFurtherApartThanTheGapStaySplit) {
+  // A 5 mm slot is wider than coplanar_gap (3 mm): the range finder sees two faces there too, and
+  // the slot's floor (5 mm wide now, 1 mm down) is a third.
+  const MeshFeatures wide = extract_features(grooved_bar(0.005));
+  EXPECT_EQ(planes_facing(wide, Eigen::Vector3d::UnitZ()), 3);
+  EXPECT_EQ(wide.merged_faces, 0);
+  // A gap tolerance below the groove's width keeps the 1 mm groove's halves apart as well.
+  ModelExtractParams tight;
+  tight.coplanar_gap = 0.0005;
+  EXPECT_EQ(planes_facing(extract_features(grooved_bar(0.001), tight), Eigen::Vector3d::UnitZ()), 2);
+  // The groove's floor is 1 mm below the face: never the same plane, whatever the gap.
+  ModelExtractParams loose;
+  loose.coplanar_gap = 0.01;
+  loose.min_plane_width = 0.0;
+  loose.min_plane_area = 0.0;
+  const MeshFeatures all = extract_features(grooved_bar(0.001), loose);
+  EXPECT_EQ(planes_facing(all, Eigen::Vector3d::UnitZ()), 2) << "the face and the groove floor";
+}
+
+TEST(ModelExtract, AFilletIsNoCylinderButARoundedCornerOfRealSizeIs) {
+  // r 2 mm: below the smallest radius recognition fits; its facets are no features either.
+  const MeshFeatures fillet = extract_features(rounded_corner_bar(0.002));
+  EXPECT_TRUE(fillet.cylinders.empty());
+  EXPECT_EQ(fillet.fillets, 1);
+  EXPECT_NEAR(fillet.fillet_area, 0.030 * 0.5 * M_PI * 0.002, 2e-6);
+  EXPECT_EQ(fillet.planes.size(), 6u);
+  // r 12 mm over a quarter turn: an arc 19 mm wide that a range finder fits.
+  const MeshFeatures round = extract_features(rounded_corner_bar(0.012));
+  ASSERT_EQ(round.cylinders.size(), 1u);
+  EXPECT_EQ(round.fillets, 0);
+  EXPECT_NEAR(round.cylinders[0].radius, 0.012, 1e-4);
+  EXPECT_NEAR(std::abs(round.cylinders[0].axis_O.x()), 1.0, 1e-9);
+  EXPECT_TRUE(round.cylinders[0].convex);
+  // Radius 6 mm: large enough to fit, its quarter-turn arc 9.4 mm wide: kept unless min_cylinder_width is larger.
+  EXPECT_EQ(extract_features(rounded_corner_bar(0.006)).cylinders.size(), 1u);
+  ModelExtractParams wide;
+  wide.min_cylinder_width = 0.010;
+  EXPECT_TRUE(extract_features(rounded_corner_bar(0.006), wide).cylinders.empty());
+  // The r 12 mm round on a part 6 mm long is a band shorter than the normal window: no cylinder.
+  const MeshFeatures band = extract_features(rounded_corner_bar(0.012, 0.006));
+  EXPECT_TRUE(band.cylinders.empty());
+  EXPECT_EQ(band.fillets, 1);
+  // The casting's Ø40 mm cylinder is still one.
+  EXPECT_EQ(extract_features(make_casting_model().mesh).cylinders.size(), 1u);
+}
+
 TEST(ModelExtract, IsDeterministic) {
   const TriangleMesh mesh = make_casting_model().mesh;
   const ObjectModel a = extract_model(mesh, "a"), b = extract_model(mesh, "b");

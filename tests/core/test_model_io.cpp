@@ -161,6 +161,41 @@ TEST(ModelIo, BareMeshSpecWritesALoadableModel) {
   EXPECT_NEAR(back.mass, 2700.0 * back.mesh.volume(), 1e-9);
 }
 
+TEST(ModelIo, ExtractionTolerancesAreDeclaredWrittenAndApplied) {
+  const fs::path dir = temp_dir("extraction");
+  save_stl(make_prism_mesh({{-0.020, -0.005},
+                            {0.020, -0.005},
+                            {0.020, 0.005},
+                            {0.0005, 0.005},
+                            {0.0005, 0.004},
+                            {-0.0005, 0.004},
+                            {-0.0005, 0.005},
+                            {-0.020, 0.005}},
+                           0.015),
+           dir / "grooved.stl");
+  ModelFileSpec spec = spec_for_mesh(dir / "grooved.stl", dir / "grooved.yaml");
+  const ObjectModel merged = build_model(spec, dir, (dir / "grooved.yaml").string());
+  EXPECT_EQ(merged.planes.size(), 6u) << "the grooved top is one face";
+  write_model_file(merged, spec, dir / "grooved.yaml");
+  // Every tolerance is written, so a user sees what to change.
+  const std::string text = read_text_file(dir / "grooved.yaml");
+  EXPECT_THAT(text, HasSubstr("extraction:\n  coplanar_angle: 0.02\n  coplanar_offset: 0.0005\n  coplanar_gap: 0.003\n  "
+                              "min_cylinder_radius: 0.005\n  min_cylinder_width: 0.008\n"));
+  EXPECT_EQ(read_model_spec(dir / "grooved.yaml").extraction.coplanar_gap, 0.003);
+  EXPECT_EQ(load_model(dir / "grooved.yaml").planes.size(), 6u);
+  // A smaller gap edited into the file splits the face again: the record no longer matches.
+  std::string edited = text;
+  edited.replace(edited.find("coplanar_gap: 0.003"), 19, "coplanar_gap: 0.0005");
+  write_atomically(dir / "grooved.yaml", [&](std::ostream& os) { os << edited; });
+  EXPECT_THAT(input_error_message([&] { load_model(dir / "grooved.yaml"); }),
+              HasSubstr("extracted.planes: the file records 6 but the mesh gives 7: regenerate the model file (binpick model)"));
+  spec.extraction.coplanar_gap = 0.0005;
+  const ObjectModel split = build_model(spec, dir, (dir / "grooved.yaml").string());
+  EXPECT_EQ(split.planes.size(), 7u);
+  write_model_file(split, spec, dir / "grooved.yaml");
+  EXPECT_EQ(load_model(dir / "grooved.yaml").planes.size(), 7u);
+}
+
 TEST(ModelIo, OverridesAndDeclaredFeatures) {
   const fs::path dir = temp_dir("overrides");
   for (const char* f : {"casting.stl", "casting_part0.stl", "casting_part1.stl", "casting_part2.stl"})
@@ -217,7 +252,17 @@ TEST(ModelIoBadInput, UnknownKey) {
   EXPECT_EQ(input_error_message([] { read_model_spec(kData / "unknown_key.yaml"); }),
             (kData / "unknown_key.yaml").string() +
                 ":3: densty: unknown key (expected one of: convex_parts, cylinder_overrides, density, extra_cylinders, "
-                "extra_planes, extracted, grasps, mass, mesh, name, plane_overrides, scale)");
+                "extra_planes, extracted, extraction, grasps, mass, mesh, name, plane_overrides, scale)");
+}
+
+TEST(ModelIoBadInput, ExtractionToleranceOutOfRange) {
+  EXPECT_EQ(
+      input_error_message([] { read_model_spec(kData / "bad_extraction.yaml"); }),
+      (kData / "bad_extraction.yaml").string() + ":7: extraction.coplanar_gap: expected a number in [0, 0.05] m, got '-0.001'");
+  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_extraction_key.yaml"); }),
+            (kData / "bad_extraction_key.yaml").string() +
+                ":6: extraction.coplanar_gaps: unknown key (expected one of: coplanar_angle, coplanar_gap, coplanar_offset, "
+                "min_cylinder_radius, min_cylinder_width)");
 }
 
 TEST(ModelIoBadInput, WrongUnitsNameTheModelFileAndSuggestTheScale) {

@@ -23,7 +23,17 @@ struct ModelExtractParams {
   double cylinder_fit_tol = 0.01;   ///< vertex distance from the fitted circle, relative to the radius
   int min_cylinder_facets = 3;      ///< fewer facets do not make a cylinder
   double min_cylinder_area = 1e-5;
-  double min_cylinder_span = 0.5;          ///< rad: facet normals must sweep at least this far about the axis
+  double min_cylinder_span = 0.5;  ///< rad: facet normals must sweep at least this far about the axis
+  // Coplanar faces that a groove, slot, chamfer or tessellation seam splits are one feature when
+  // their planes agree and they come this close in the plane (models/README.md says why).
+  double coplanar_angle = 0.02;   ///< rad between the normals
+  double coplanar_offset = 5e-4;  ///< m: every vertex of the smaller face lies this close to the larger's plane
+  double coplanar_gap = 3e-3;     ///< m: largest gap between the faces, measured in their plane
+  // Fillets are not cylinders: a range finder fits neither their radius nor their narrow bands.
+  double min_cylinder_radius = 5e-3;  ///< m: recognition's cylinder fit rejects smaller radii
+  /// m: smallest extent across the axis (arc width radius × min(span, π)) and along it (length):
+  /// normals over recognition's 7-pixel window (~8 mm at 1 m, fx 800) do not turn across less.
+  double min_cylinder_width = 8e-3;
   double symmetry_tol = 0.005;             ///< surface distance allowed for a symmetry, relative to the diameter
   double symmetry_inlier_fraction = 0.98;  ///< samples that must map onto the surface (small details may not)
   int max_symmetry_fold = 64;              ///< n-fold rotations tested about an axis of equal inertia
@@ -40,6 +50,9 @@ struct MeshFeatures {
   std::vector<std::vector<int>> cylinder_triangles;
   int small_faces = 0;           ///< planar faces below min_plane_area or min_plane_width (not features)
   double small_face_area = 0.0;  ///< their total area
+  int merged_faces = 0;          ///< coplanar faces joined to a larger one (not counted as features of their own)
+  int fillets = 0;               ///< cylinder-like patches below min_cylinder_radius or min_cylinder_width (not features)
+  double fillet_area = 0.0;      ///< their total area
 };
 
 /// Symmetry group of a shape about `center_O`: p ↦ R (p - c) + c maps the surface onto itself.
@@ -51,7 +64,11 @@ struct SymmetryGroup {
 
 /// Clusters edge-connected, coplanar triangles into planar faces (seeded from the largest
 /// triangle, deterministic) and groups smoothly-joined facets whose normals are all ⊥ to one axis
-/// and whose vertices lie on one circle into cylinders. Degenerate triangles are skipped.
+/// and whose vertices lie on one circle into cylinders. Cylinders of a radius below
+/// min_cylinder_radius, or narrower or shorter than min_cylinder_width (fillets, chamfer bands,
+/// patches of a torus), are no feature, and neither are their facets; faces on one plane (coplanar_angle, coplanar_offset) that
+/// come within coplanar_gap of each other in it are one planar feature, whose area is the sum of theirs and whose rectangle
+/// covers them all. Degenerate triangles are skipped.
 MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams& params = {});
 
 /// Min-area rectangle (rotating calipers over the 2-D convex hull) of `points_O` projected into

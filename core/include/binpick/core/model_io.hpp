@@ -34,6 +34,18 @@ struct CylinderOverride {
   bool ignore = true;
 };
 
+/// Extraction tolerances a model file declares under `extraction:` (models/README.md); an unset
+/// key keeps the ModelExtractParams default.
+struct ExtractionKeys {
+  std::optional<double> coplanar_angle;       ///< rad, [0, 0.35]
+  std::optional<double> coplanar_offset;      ///< m, [0, 0.005]
+  std::optional<double> coplanar_gap;         ///< m, [0, 0.05]
+  std::optional<double> min_cylinder_radius;  ///< m, [0, 0.1]
+  std::optional<double> min_cylinder_width;   ///< m, [0, 0.1]
+  /// `params` with the declared keys applied.
+  [[nodiscard]] ModelExtractParams applied_to(ModelExtractParams params) const;
+};
+
 /// The declared part of a model file. Paths are relative to the model file.
 struct ModelFileSpec {
   std::string name;
@@ -47,6 +59,7 @@ struct ModelFileSpec {
   std::vector<PlanarFeature> extra_planes;  ///< declared features added to the extracted ones
   std::vector<CylindricalFeature> extra_cylinders;
   std::vector<GraspPoint> grasps;
+  ExtractionKeys extraction;
 };
 
 /// Parses a model file without loading its mesh. Throws InputError "<file>:<line>: <key>: ..."
@@ -63,9 +76,10 @@ ObjectModel build_model(const ModelFileSpec& spec, const std::filesystem::path& 
 ObjectModel load_model(const std::filesystem::path& model_yaml, const ModelExtractParams& params = {},
                        std::vector<std::string>* warnings = nullptr);
 
-/// Writes `spec` and the record of `model` (features, pair table — its count only beyond 20000
-/// pairs —, box, symmetries, mass, diameter) as human-readable YAML, through a temporary file and
-/// a rename. Deterministic: the same model gives the same bytes.
+/// Writes `spec` (its extraction tolerances in full, defaults for unset keys) and the record of
+/// `model` (features, pair table — its count only beyond 20000 pairs —, box, symmetries, mass,
+/// diameter, recognizability with its warnings) as human-readable YAML, through a temporary file
+/// and a rename. Deterministic: the same model gives the same bytes.
 void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const std::filesystem::path& model_yaml);
 
 /// A model file spec for a bare mesh (`binpick model MESH`): mesh path relative to the model
@@ -74,7 +88,8 @@ ModelFileSpec spec_for_mesh(const std::filesystem::path& mesh, const std::filesy
                             double density = 1000.0);
 
 /// The table `binpick model MESH` prints: counts, areas, covered area vs mesh area, pair-table
-/// size, symmetries, boundary box, mass, diameter, grasps, and every feature.
+/// size, symmetries, boundary box, mass, diameter, grasps, every feature, and the recognizability
+/// (model_recognizability.hpp) with its warnings.
 std::string describe_model(const ObjectModel& model);
 
 /// Writes the project's own models (block, casting) with meshes, convex parts and model files
@@ -90,6 +105,9 @@ struct GeneratedModel {
   ModelFileSpec spec;
 };
 GeneratedModel make_block_model();
+/// A closed prism along x (from -half_length to +half_length) over a simple counter-clockwise
+/// profile in (y, z), caps triangulated by ear clipping: grooved, filleted or rounded test parts.
+TriangleMesh make_prism_mesh(const std::vector<Eigen::Vector2d>& profile_yz, double half_length);
 GeneratedModel make_casting_model();
 
 }  // namespace binpick
