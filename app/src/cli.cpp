@@ -52,9 +52,13 @@ int run_cli(int argc, char** argv) {
   ModelCommand model_cmd;
   auto* model = cli.add_subcommand(
       "model", "Extract an object model (planes, cylinders, pairs, box, symmetries, ranked grasps) from a mesh");
-  model->add_option("mesh", model_cmd.mesh, "mesh file (STL, OBJ, PLY, DAE)")->required();
-  model->add_option("--scale", model_cmd.scale, "unit scale to metres (0.001 for a mesh in mm)");
-  model->add_option("--name", model_cmd.name, "model name (default: the file stem)");
+  model
+      ->add_option("mesh", model_cmd.mesh,
+                   "mesh file (STL, OBJ, PLY, DAE), or a model file (YAML) to extract again with what it declares")
+      ->required();
+  model->add_option("--scale", model_cmd.scale, "unit scale to metres (0.001 for a mesh in mm; mesh only)")
+      ->check(CLI::PositiveNumber);
+  model->add_option("--name", model_cmd.name, "model name (default: the mesh's stem or the model file's name)");
   model->add_option("--out", model_cmd.out, "model file to write (YAML)");
   model->add_option("--gripper", model_cmd.gripper,
                     "gripper file (YAML: a scene's planning.gripper keys, plus friction and clearance) for grasp synthesis");

@@ -14,6 +14,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cctype>
 #include <cstdio>
 #include <optional>
 
@@ -34,10 +35,26 @@ int validate_scene_files(const std::string& scene_path) {
   return 0;
 }
 
+namespace {
+
+// `path` (relative to `from_dir`, or absolute) relative to `to_dir` when it can be, else absolute.
+std::filesystem::path rebase(const std::filesystem::path& path, const std::filesystem::path& from_dir,
+                             const std::filesystem::path& to_dir) {
+  const std::filesystem::path full = path.is_absolute() ? path : from_dir / path;
+  std::error_code ec;
+  const std::filesystem::path rel = std::filesystem::relative(full, to_dir.empty() ? "." : to_dir, ec);
+  return ec || rel.empty() ? std::filesystem::absolute(full) : rel;
+}
+
+bool is_model_file(const std::filesystem::path& p) {
+  std::string ext = p.extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext == ".yaml" || ext == ".yml";
+}
+
+}  // namespace
+
 int run_model_command(const ModelCommand& command) {
-  const std::filesystem::path mesh_path = command.mesh;
-  const std::string name = command.name.empty() ? mesh_path.stem().string() : command.name;
-  // The file's path names the model in messages; the short name is what the model file records.
   GripperModel gripper;
   GraspSynthesisParams synthesis;
   if (!command.gripper.empty()) {
@@ -51,13 +68,37 @@ int run_model_command(const ModelCommand& command) {
   if (command.clearance) synthesis.clearance = *command.clearance;
   if (command.max_grasps) synthesis.max_grasps = *command.max_grasps;
 
-  ObjectModel model = extract_model(load_mesh(mesh_path, command.scale), mesh_path.string());
-  model.name = name;
-  model.source = mesh_path;
+  const std::filesystem::path input = command.mesh;
+  ObjectModel model;
+  ModelFileSpec spec;
+  if (is_model_file(input)) {
+    // A model file is extracted again with what it declares (scale, overrides, extraction keys).
+    require_input(!command.scale, "--scale: " + input.string() + " is a model file, whose scale key sets the scale");
+    spec = read_model_spec(input);
+    if (!command.name.empty()) spec.name = command.name;
+    model = build_model(spec, input.parent_path(), input.string());
+    const std::filesystem::path out_dir = std::filesystem::path(command.out).parent_path();
+    spec.mesh = rebase(spec.mesh, input.parent_path(), out_dir);
+    for (auto& part : spec.convex_parts) part = rebase(part, input.parent_path(), out_dir);
+  } else {
+    const double scale = command.scale.value_or(1.0);
+    // The file's path names the model in messages; the short name is what the model file records.
+    model = extract_model(load_mesh(input, scale), input.string());
+    model.name = command.name.empty() ? input.stem().string() : command.name;
+    model.source = input;
+    spec = spec_for_mesh(input, command.out, scale);
+    spec.name = model.name;
+  }
   std::optional<GraspSynthesis> synthesized;
   if (!command.no_grasps) {
+    // A model file's hand-written grasps (those without a quality record) stay first; the
+    // synthesized ones are made again for this gripper.
+    std::vector<GraspPoint> grasps;
+    for (const GraspPoint& g : model.grasps)
+      if (!g.quality) grasps.push_back(g);
     synthesized = synthesize_grasps(model, gripper, synthesis);
-    model.grasps = synthesized->grasps;
+    grasps.insert(grasps.end(), synthesized->grasps.begin(), synthesized->grasps.end());
+    model.grasps = grasps;
   }
   std::fputs(describe_model(model).c_str(), stdout);
   if (synthesized) {
@@ -66,7 +107,6 @@ int run_model_command(const ModelCommand& command) {
     if (!synthesized->warning.empty()) spdlog::warn("{}", synthesized->warning);
   }
   if (!command.out.empty()) {
-    ModelFileSpec spec = spec_for_mesh(mesh_path, command.out, command.scale);
     spec.grasps = model.grasps;
     write_model_file(model, spec, command.out);
     std::printf("wrote %s (%zu grasps)\n", command.out.c_str(), model.grasps.size());
@@ -96,7 +136,18 @@ int run_recognize_command(const RecognizeCommand& command) {
                 to_string(d.X_WO).c_str(), d.peak_votes, d.support);
   }
   Json out = detections_to_json(result);
-  if (!command.gt.empty()) out["evaluation"] = evaluate_against_file(models, result, command.gt);
+  if (!command.gt.empty()) {
+    out["evaluation"] = evaluate_against_file(models, result, command.gt);
+    // Per model: with several models in one bin, pooled figures hide a model nobody finds.
+    for (const auto& pm : out["evaluation"]["per_model"]) {
+      const std::size_t m = pm["model"].get<std::size_t>();
+      std::printf(
+          "  evaluation, model %s: %d of %d visible objects found (recall %.2f), %d of %d detections correct (precision %.2f)\n",
+          models[m].name.c_str(), pm["visible_correct"].get<int>(), pm["visible_objects"].get<int>(),
+          pm["recall_visible"].get<double>(), pm["correct"].get<int>(), pm["detections"].get<int>(),
+          pm["precision"].get<double>());
+    }
+  }
   if (!command.out.empty()) {
     const std::filesystem::path dir = command.out;
     std::filesystem::create_directories(dir);

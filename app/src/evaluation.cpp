@@ -18,6 +18,19 @@ Json evaluation_to_json(const recognition::EvaluationResult& e) {
                            {"rotation_error", o.rotation_error},
                            {"translation_error", o.translation_error},
                            {"covered_by_possible", o.covered_by_possible}});
+  Json per_model = Json::array();
+  for (std::size_t m = 0; m < e.per_model.size(); ++m) {
+    const auto& pm = e.per_model[m];
+    per_model.push_back(Json{{"model", m},
+                             {"detections", pm.detections},
+                             {"correct", pm.correct},
+                             {"false_detections", pm.false_detections},
+                             {"objects", pm.objects},
+                             {"visible_objects", pm.visible_objects},
+                             {"visible_correct", pm.visible_correct},
+                             {"recall_visible", pm.recall_visible},
+                             {"precision", pm.precision}});
+  }
   return Json{{"detections", e.detections},
               {"correct", e.correct},
               {"false_detections", e.false_detections},
@@ -28,6 +41,7 @@ Json evaluation_to_json(const recognition::EvaluationResult& e) {
               {"precision", e.precision},
               {"undetected", e.undetected},
               {"undetected_covered", e.undetected_covered},
+              {"per_model", per_model},
               {"objects", objects},
               {"pr_curve", pr}};
 }

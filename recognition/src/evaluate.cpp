@@ -150,6 +150,23 @@ EvaluationResult evaluate(const std::vector<ObjectModel>& models, const Recognit
     }
     r.objects.push_back(e);
   }
+  r.per_model.assign(models.size(), ModelEvaluation{});
+  for (const auto& d : det) ++r.per_model[d.model].detections;
+  for (std::size_t g = 0; g < gt.size(); ++g) {
+    ModelEvaluation& pm = r.per_model[gt[g].model];
+    const bool visible = gt[g].visible_fraction >= params.min_visible;
+    ++pm.objects;
+    pm.visible_objects += visible ? 1 : 0;
+    if (r.objects[g].correct) {
+      ++pm.correct;
+      pm.visible_correct += visible ? 1 : 0;
+    }
+  }
+  for (auto& pm : r.per_model) {
+    pm.false_detections = pm.detections - pm.correct;
+    pm.precision = pm.detections > 0 ? static_cast<double>(pm.correct) / pm.detections : 1.0;
+    pm.recall_visible = pm.visible_objects > 0 ? static_cast<double>(pm.visible_correct) / pm.visible_objects : 1.0;
+  }
   r.false_detections = r.detections - r.correct;
   r.precision = r.detections > 0 ? static_cast<double>(r.correct) / r.detections : 1.0;
   r.recall_all = gt.empty() ? 1.0 : static_cast<double>(r.correct) / gt.size();

@@ -154,6 +154,44 @@ TEST_F(CliModelTest, BadGripperFilesAndFlagsExitTwoWithOneLine) {
   EXPECT_NE(error_of({"model", mesh(), "--clearance", "abc"}).find("--clearance"), std::string::npos);
 }
 
+TEST(CliTest, ModelWritesTheNameItPrintsAndReExtractsAModelFile) {
+  const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_model_name";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "again");
+  const std::string block = std::string(BINPICK_SOURCE_DIR) + "/models/block/block.stl";
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"model", block, "--name", "my_block", "--out", (dir / "m.yaml").string()}), 0);
+  EXPECT_NE(testing::internal::GetCapturedStdout().find("model my_block ("), std::string::npos);
+  EXPECT_EQ(load_model(dir / "m.yaml").name, "my_block");
+  // A model file in, with what it declares; the mesh path follows the new file's folder.
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(run({"model", (dir / "m.yaml").string(), "--out", (dir / "again" / "m.yaml").string()}), 0);
+  testing::internal::GetCapturedStdout();
+  const ObjectModel again = load_model(dir / "again" / "m.yaml");
+  EXPECT_EQ(again.name, "my_block");
+  EXPECT_EQ(again.planes.size(), 11u);
+  // The synthesized grasps are made again, not added to the ones the file had.
+  const ObjectModel first = load_model(dir / "m.yaml");
+  ASSERT_FALSE(first.grasps.empty());
+  ASSERT_EQ(again.grasps.size(), first.grasps.size());
+  for (std::size_t i = 0; i < first.grasps.size(); ++i) EXPECT_EQ(again.grasps[i].contact_a_O, first.grasps[i].contact_a_O) << i;
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"model", (dir / "m.yaml").string(), "--scale", "0.001"}), 2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(),
+            "binpick: error: --scale: " + (dir / "m.yaml").string() + " is a model file, whose scale key sets the scale\n");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CliTest, ABadExtractionToleranceExitsTwoWithOneLine) {
+  const std::string bad = std::string(BINPICK_TEST_DATA) + "/models/bad_extraction.yaml";
+  testing::internal::CaptureStdout();
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"model", bad}), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
+  EXPECT_EQ(err, "binpick: error: " + bad + ":7: extraction.coplanar_gap: expected a number in [0, 0.05] m, got '-0.001'\n");
+}
+
 // What a new user sees first (`scripts/run`): the default trial picks, and writes its outputs.
 TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
   const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_default_run";

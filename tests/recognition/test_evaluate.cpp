@@ -93,6 +93,37 @@ TEST(Evaluate, PossibleObjectsCoverUndetectedObjects) {
   EXPECT_DOUBLE_EQ(e.precision, 1.0);  // no detection, nothing false
 }
 
+TEST(Evaluate, SeveralModelsAreCountedPerModel) {
+  const std::vector<ObjectModel> models{make_l_block_model(), make_box_model({0.05, 0.03, 0.02}, false)};
+  const std::vector<GroundTruthObject> gt{{0, 0, make_pose(Eigen::Matrix3d::Identity(), {0.0, 0.0, 0.05}), 0.9},
+                                          {1, 0, make_pose(rot({0, 0, 1}, 0.5), {0.3, 0.0, 0.05}), 0.9},
+                                          {2, 1, make_pose(Eigen::Matrix3d::Identity(), {-0.3, 0.0, 0.05}), 0.9}};
+  RecognitionResult r = detections({gt[0].X_WO, gt[1].X_WO, gt[2].X_WO}, {9, 8, 7});
+  r.detected[1].model = 1;  // a box where an L-block lies: the right pose of the wrong model is false
+  r.detected[2].model = 1;
+  const EvaluationResult e = evaluate(models, r, gt);
+  EXPECT_EQ(e.correct, 2);
+  EXPECT_EQ(e.false_detections, 1);
+  ASSERT_EQ(e.per_model.size(), 2u);
+  const ModelEvaluation& l = e.per_model[0];
+  EXPECT_EQ(l.detections, 1);
+  EXPECT_EQ(l.correct, 1);
+  EXPECT_EQ(l.false_detections, 0);
+  EXPECT_EQ(l.objects, 2);
+  EXPECT_EQ(l.visible_correct, 1);
+  EXPECT_DOUBLE_EQ(l.recall_visible, 0.5);
+  EXPECT_DOUBLE_EQ(l.precision, 1.0);
+  const ModelEvaluation& b = e.per_model[1];
+  EXPECT_EQ(b.detections, 2);
+  EXPECT_EQ(b.correct, 1);
+  EXPECT_EQ(b.false_detections, 1);
+  EXPECT_EQ(b.visible_objects, 1);
+  EXPECT_DOUBLE_EQ(b.recall_visible, 1.0);
+  EXPECT_DOUBLE_EQ(b.precision, 0.5);
+  EXPECT_EQ(l.detections + b.detections, e.detections);
+  EXPECT_EQ(l.visible_objects + b.visible_objects, e.visible_objects);
+}
+
 TEST(Evaluate, ModelIndexOutOfRangeIsAnInputError) {
   const std::vector<ObjectModel> models{make_l_block_model()};
   std::vector<GroundTruthObject> gt{{7, 3, Pose::Identity(), 1.0}};

@@ -18,9 +18,9 @@ Scene load_scene_or_default(const std::string& path);
 int validate_scene_files(const std::string& scene_path);
 
 struct ModelCommand {
-  std::string mesh;
-  double scale = 1.0;
-  std::string name;
+  std::string mesh;             ///< a mesh, or a model file to extract again with what it declares
+  std::optional<double> scale;  ///< mesh units to metres (mesh only; default 1)
+  std::string name;             ///< default: the mesh's stem, or the model file's name
   std::string out;
   // Grasp synthesis: the gripper from a file (a scene's planning.gripper keys, plus friction and
   // clearance), then each flag given overrides it.

@@ -44,8 +44,21 @@ struct PrecisionRecallPoint {
   double recall = 0.0;  ///< over objects with visible_fraction >= min_visible
 };
 
+/// The counts of EvaluationResult restricted to one model: its detections and its ground truth.
+struct ModelEvaluation {
+  int detections = 0;
+  int correct = 0;
+  int false_detections = 0;
+  int objects = 0;          ///< ground-truth objects of this model
+  int visible_objects = 0;  ///< of them, visible_fraction >= min_visible
+  int visible_correct = 0;
+  double recall_visible = 0.0;  ///< 1 when no object of this model is visible
+  double precision = 0.0;       ///< 1 when there is no detection of this model
+};
+
 struct EvaluationResult {
-  std::vector<ObjectEvaluation> objects;  ///< one per ground-truth object, same order
+  std::vector<ObjectEvaluation> objects;   ///< one per ground-truth object, same order
+  std::vector<ModelEvaluation> per_model;  ///< one per model, in the order of `models`
   int detections = 0;
   int correct = 0;
   int false_detections = 0;
