@@ -7,6 +7,7 @@
 #include "binpick/core/grasp_synthesis.hpp"
 #include "binpick/core/model_extract.hpp"
 #include "binpick/core/model_io.hpp"
+#include "binpick/core/model_recognizability.hpp"
 #include "binpick/planning/environment.hpp"
 #include "binpick/recognition/recognize.hpp"
 #include "evaluation.hpp"
@@ -122,7 +123,11 @@ int run_recognize_command(const RecognizeCommand& command) {
   const DepthImage depth =
       ext == ".ply" ? read_ply_as_depth(depth_path, camera.camera) : read_depth_with_camera(depth_path, camera);
   std::vector<ObjectModel> models;
-  for (const auto& m : command.models) models.push_back(load_model(m));
+  for (const auto& m : command.models) {
+    models.push_back(load_model(m));
+    // A part the votes cannot pose is found by no vote: say so before the figures show it.
+    for (const auto& w : recognizability(models.back()).warnings) spdlog::warn("{}", w);
+  }
   const RecognitionParams params = command.scene.empty() ? RecognitionParams{} : load_scene(command.scene).recognition;
   const recognition::RecognitionResult result = recognition::recognize(models, depth, camera.camera, params);
   const auto& s = result.stats;

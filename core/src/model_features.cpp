@@ -73,6 +73,46 @@ double angular_span(std::vector<double> ang) {
   return 2 * M_PI - gap;
 }
 
+// Regions binned by their normal in cells of `angle` (the chord between two unit normals is at
+// most their angle), so the regions whose normal is within `angle` of a given one are found in
+// the 27 cells around it, in the order the regions were given.
+class NormalGrid {
+ public:
+  template <class NormalOf>
+  NormalGrid(const std::vector<int>& ids, NormalOf&& normal_of, double angle) : cell_(std::max(angle, 1e-3)) {
+    for (int id : ids) rank_.resize(std::max<std::size_t>(rank_.size(), static_cast<std::size_t>(id) + 1), -1);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      rank_[ids[i]] = static_cast<int>(i);
+      cells_[key(cell_of(normal_of(ids[i])))].push_back(ids[i]);
+    }
+  }
+  [[nodiscard]] std::vector<int> near(const Eigen::Vector3d& n) const {
+    std::vector<int> out;
+    const Eigen::Vector3i c = cell_of(n);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it != cells_.end()) out.insert(out.end(), it->second.begin(), it->second.end());
+        }
+    std::sort(out.begin(), out.end(), [&](int a, int b) { return rank_[a] < rank_[b]; });
+    return out;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3i cell_of(const Eigen::Vector3d& n) const {
+    return {static_cast<int>(std::floor(n.x() / cell_)), static_cast<int>(std::floor(n.y() / cell_)),
+            static_cast<int>(std::floor(n.z() / cell_))};
+  }
+  static std::uint64_t key(const Eigen::Vector3i& c) {
+    const auto u = [](int v) { return static_cast<std::uint64_t>(static_cast<std::uint32_t>(v + (1 << 20))) & 0x1FFFFF; };
+    return (u(c.x()) << 42) | (u(c.y()) << 21) | u(c.z());
+  }
+  double cell_;
+  std::unordered_map<std::uint64_t, std::vector<int>> cells_;
+  std::vector<int> rank_;  // position of each id in the order given
+};
+
 // A region's boundary (edges used by one of its triangles only) projected into a plane.
 struct Outline {
   std::vector<Eigen::Vector2d> from, to;
@@ -467,6 +507,8 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
   std::vector<int> face_of(nr, -1);
   std::vector<std::vector<int>> faces;
   const double cos_coplanar = std::cos(params.coplanar_angle);
+  const NormalGrid normal_grid(
+      free_regions, [&](int r) -> const Eigen::Vector3d& { return regions[r].normal; }, params.coplanar_angle);
   std::vector<std::vector<int>> verts_of(nr);
   auto vertices_of = [&](int r) -> const std::vector<int>& {
     if (verts_of[r].empty()) verts_of[r] = region_vertices({r});
@@ -480,7 +522,7 @@ MeshFeatures extract_features(const TriangleMesh& mesh, const ModelExtractParams
     const Eigen::Vector3d n0 = regions[seed].normal;
     const double d0 = n0.dot(regions[seed].centroid);
     std::vector<int> candidates;
-    for (int r : free_regions) {
+    for (int r : normal_grid.near(n0)) {
       if (face_of[r] >= 0 || regions[r].normal.dot(n0) < cos_coplanar) continue;
       bool on_plane = true;
       for (int v : vertices_of(r))

@@ -70,7 +70,12 @@ const char* type_name(FeatureType t) { return t == FeatureType::kPlane ? "plane"
 }  // namespace
 
 std::string PairClass::name() const {
-  return std::string(type_name(first)) + "-" + type_name(second) + (parallel ? ", parallel" : ", non-parallel");
+  // Parallel axes on one line leave the turn about it free; apart, they fix it: two classes.
+  const bool coaxial = parallel && first == FeatureType::kCylinder && rotations == 2;
+  return std::string(type_name(first)) + "-" + type_name(second) +
+         (coaxial    ? ", coaxial"
+          : parallel ? ", parallel"
+                     : ", non-parallel");
 }
 
 Recognizability recognizability(const ObjectModel& model, const RecognizabilityParams& params) {

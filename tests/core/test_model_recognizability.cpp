@@ -77,6 +77,35 @@ TEST(ModelRecognizability, ACylinderWithItsEndFacesIsParallelAboutItsRevolutionA
                           "turn about it is the part's revolution symmetry, but pair votes skip parallel pairs)"));
 }
 
+TEST(ModelRecognizability, ParallelAxesApartFixTheTurnCoaxialOnesDoNot) {
+  // A shaft (r 10 mm) with a coaxial bore (r 4 mm) and a parallel pin hole 20 mm off the axis.
+  ObjectModel m;
+  m.name = "shaft";
+  const auto cylinder = [](const Eigen::Vector3d& c, double r, bool convex) {
+    CylindricalFeature f;
+    f.axis_O = Eigen::Vector3d::UnitZ();
+    f.center_O = c;
+    f.radius = r;
+    f.half_length = 0.02;
+    f.area = 2 * M_PI * r * 0.04;
+    f.convex = convex;
+    return f;
+  };
+  m.cylinders = {cylinder({0, 0, 0}, 0.010, true), cylinder({0, 0, 0.005}, 0.004, false), cylinder({0.020, 0, 0}, 0.003, false)};
+  const Recognizability r = recognizability(m);
+  ASSERT_EQ(r.pair_classes.size(), 2u);
+  EXPECT_EQ(r.pair_classes[0].name(), "cylinder-cylinder, parallel");
+  EXPECT_EQ(r.pair_classes[0].count, 2) << "the pin hole with the shaft and with the bore";
+  EXPECT_EQ(r.pair_classes[0].rotations, 3);
+  EXPECT_EQ(r.pair_classes[0].translations, 2);
+  EXPECT_EQ(r.pair_classes[1].name(), "cylinder-cylinder, coaxial");
+  EXPECT_EQ(r.pair_classes[1].count, 1);
+  EXPECT_EQ(r.pair_classes[1].rotations, 2);
+  EXPECT_FALSE(r.pair_classes[0].voted) << "pair votes skip parallel directions, apart or not";
+  EXPECT_EQ(r.posing_pairs, 0);
+  EXPECT_EQ(r.translations, 2);
+}
+
 TEST(ModelRecognizability, ABarWhoseEndsAreTooSmallLeavesThePositionAlongItFree) {
   // 100 × 12 × 12 mm: the 1.44 cm² ends are below what a range finder's patch can match.
   const ObjectModel bar = extract_model(make_box_mesh({0.050, 0.006, 0.006}), "bar");

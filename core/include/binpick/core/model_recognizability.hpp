@@ -40,7 +40,7 @@ struct PairClass {
   bool about_revolution_axis = false;
   bool voted = false;  ///< a vote path of recognition uses pairs of this class
   int count = 0;
-  /// "plane-plane, non-parallel", "plane-cylinder, parallel", ...
+  /// "plane-plane, non-parallel", "plane-cylinder, parallel", "cylinder-cylinder, coaxial", ...
   [[nodiscard]] std::string name() const;
   /// Fixes the orientation, up to the part's symmetries.
   [[nodiscard]] bool fixes_orientation() const { return rotations == 3 || about_revolution_axis; }
