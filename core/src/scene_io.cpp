@@ -195,12 +195,91 @@ void parse_sensor(const Parser& p, const YAML::Node& n, SensorParams& s) {
   s.outlier_bias = p.number(n, path, "outlier_bias", s.outlier_bias, 0.0, 0.5);
 }
 
+void parse_verification(const Parser& p, const YAML::Node& n, VerifyParams& v) {
+  const std::string path = "recognition.verification";
+  p.check_keys(n, path,
+               {"sample_spacing", "coarse_spacing", "inlier_tolerance", "see_through_margin", "max_see_through", "min_samples",
+                "min_inlier_fraction", "min_free_inlier_fraction", "min_inliers", "through_weight", "hidden_weight",
+                "max_possible_see_through", "claim_cell_px", "rival_overlap"});
+  v.sample_spacing = p.number(n, path, "sample_spacing", v.sample_spacing, 5e-4, 0.05);
+  v.coarse_spacing = p.number(n, path, "coarse_spacing", v.coarse_spacing, 5e-4, 0.1);
+  v.inlier_tolerance = p.number(n, path, "inlier_tolerance", v.inlier_tolerance, 1e-5, 0.1);
+  v.see_through_margin = p.number(n, path, "see_through_margin", v.see_through_margin, 1e-5, 0.1);
+  v.max_see_through = p.number(n, path, "max_see_through", v.max_see_through, 0.0, 1.0);
+  v.min_samples = p.integer(n, path, "min_samples", v.min_samples, 1, 100000);
+  v.min_inlier_fraction = p.number(n, path, "min_inlier_fraction", v.min_inlier_fraction, 0.0, 1.0);
+  v.min_free_inlier_fraction = p.number(n, path, "min_free_inlier_fraction", v.min_free_inlier_fraction, 0.0, 1.0);
+  v.min_inliers = p.integer(n, path, "min_inliers", v.min_inliers, 1, 100000);
+  v.through_weight = p.number(n, path, "through_weight", v.through_weight, 0.0, 100.0);
+  v.hidden_weight = p.number(n, path, "hidden_weight", v.hidden_weight, 0.0, 100.0);
+  v.max_possible_see_through = p.number(n, path, "max_possible_see_through", v.max_possible_see_through, 0.0, 1.0);
+  v.claim_cell_px = p.integer(n, path, "claim_cell_px", v.claim_cell_px, 1, 64);
+  v.rival_overlap = p.number(n, path, "rival_overlap", v.rival_overlap, 0.0, 1.0);
+}
+
+void parse_low_peaks(const Parser& p, const YAML::Node& n, LowPeakParams& l) {
+  const std::string path = "recognition.low_peaks";
+  p.check_keys(n, path, {"min_votes", "max_see_through", "min_inlier_fraction", "min_measured_inliers", "min_facing_inliers"});
+  l.min_votes = p.integer(n, path, "min_votes", l.min_votes, 1, 100000);
+  l.max_see_through = p.number(n, path, "max_see_through", l.max_see_through, 0.0, 1.0);
+  l.min_inlier_fraction = p.number(n, path, "min_inlier_fraction", l.min_inlier_fraction, 0.0, 1.0);
+  l.min_measured_inliers = p.number(n, path, "min_measured_inliers", l.min_measured_inliers, 0.0, 1.0);
+  l.min_facing_inliers = p.number(n, path, "min_facing_inliers", l.min_facing_inliers, 0.0, 1.0);
+}
+
+void parse_single_face(const Parser& p, const YAML::Node& n, FacePoseParams& f) {
+  const std::string path = "recognition.single_face";
+  p.check_keys(n, path,
+               {"enabled", "min_fill", "slack", "min_share", "margin", "max_turn", "turn_step", "shift", "nudge",
+                "max_nudge_see_through"});
+  f.enabled = p.boolean(n, path, "enabled", f.enabled);
+  f.min_fill = p.number(n, path, "min_fill", f.min_fill, 0.1, 1.0);
+  f.slack = p.number(n, path, "slack", f.slack, 0.0, 0.1);
+  f.min_share = p.number(n, path, "min_share", f.min_share, 0.0, 1.0);
+  f.margin = p.number(n, path, "margin", f.margin, 0.0, 1e6);
+  f.max_turn = p.number(n, path, "max_turn", f.max_turn, 0.0, 1.0);
+  f.turn_step = p.number(n, path, "turn_step", f.turn_step, 1e-3, 1.0);
+  f.shift = p.number(n, path, "shift", f.shift, 0.0, 0.05);
+  f.nudge = p.number(n, path, "nudge", f.nudge, 0.0, 0.05);
+  f.max_nudge_see_through = p.number(n, path, "max_nudge_see_through", f.max_nudge_see_through, 1.0, 100.0);
+}
+
+void parse_pose_search(const Parser& p, const YAML::Node& n, PoseSearchParams& s) {
+  const std::string path = "recognition.search";
+  p.check_keys(n, path,
+               {"line_step", "max_line_steps", "twin_margin", "reference_spacing", "symmetry_tolerance", "min_near_symmetry"});
+  s.line_step = p.number(n, path, "line_step", s.line_step, 1e-4, 0.1);
+  s.max_line_steps = p.integer(n, path, "max_line_steps", s.max_line_steps, 1, 10000);
+  s.twin_margin = p.number(n, path, "twin_margin", s.twin_margin, 0.0, 1e6);
+  s.reference_spacing = p.number(n, path, "reference_spacing", s.reference_spacing, 2e-4, 0.05);
+  s.symmetry_tolerance = p.number(n, path, "symmetry_tolerance", s.symmetry_tolerance, 1e-5, 0.1);
+  s.min_near_symmetry = p.number(n, path, "min_near_symmetry", s.min_near_symmetry, 0.0, 1.0);
+}
+
 void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& r) {
   const std::string path = "recognition";
   p.check_keys(n, path,
-               {"normal_radius_px", "plane_angle_tol", "plane_distance_tol", "min_region_pixels", "min_plane_area", "cylinders",
-                "pair_angle_tol", "size_tolerance", "max_pair_distance", "hough_bin", "high_threshold", "low_threshold",
-                "cluster_radius", "possible_interval", "conflict_tolerance", "refine", "verify"});
+               {"normal_radius_px",
+                "plane_angle_tol",
+                "plane_distance_tol",
+                "min_region_pixels",
+                "min_plane_area",
+                "cylinders",
+                "pair_angle_tol",
+                "size_tolerance",
+                "max_pair_distance",
+                "hough_bin",
+                "high_threshold",
+                "low_threshold",
+                "cluster_radius",
+                "possible_interval",
+                "conflict_tolerance",
+                "refine",
+                "verify",
+                "verification",
+                "low_peaks",
+                "single_face",
+                "search"});
   r.normal_radius_px = p.number(n, path, "normal_radius_px", r.normal_radius_px, 1, 20);
   r.plane_angle_tol = p.number(n, path, "plane_angle_tol", r.plane_angle_tol, 1e-3, 1.0);
   r.plane_distance_tol = p.number(n, path, "plane_distance_tol", r.plane_distance_tol, 1e-5, 0.1);
@@ -221,6 +300,10 @@ void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& 
   r.conflict_tolerance = p.number(n, path, "conflict_tolerance", r.conflict_tolerance, 1e-4, 1.0);
   r.refine = p.boolean(n, path, "refine", r.refine);
   r.verify = p.boolean(n, path, "verify", r.verify);
+  if (n["verification"].IsDefined()) parse_verification(p, n["verification"], r.verification);
+  if (n["low_peaks"].IsDefined()) parse_low_peaks(p, n["low_peaks"], r.low_peaks);
+  if (n["single_face"].IsDefined()) parse_single_face(p, n["single_face"], r.single_face);
+  if (n["search"].IsDefined()) parse_pose_search(p, n["search"], r.search);
 }
 
 void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {

@@ -36,6 +36,18 @@ TEST(SceneTest, GoodFileParses) {
   EXPECT_NEAR((camera.X_WC.linear() * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-12);
 }
 
+TEST(SceneTest, RecognitionStageParametersParse) {
+  const Scene s = parse_scene(
+      "objects:\n  - model: model_stub.yaml\nrecognition:\n  verification:\n    inlier_tolerance: 0.003\n"
+      "  low_peaks:\n    min_votes: 4\n  single_face:\n    enabled: false\n  search:\n    line_step: 0.004\n",
+      kDir + "inline.yaml");
+  EXPECT_DOUBLE_EQ(s.recognition.verification.inlier_tolerance, 0.003);
+  EXPECT_DOUBLE_EQ(s.recognition.verification.see_through_margin, VerifyParams{}.see_through_margin);
+  EXPECT_EQ(s.recognition.low_peaks.min_votes, 4);
+  EXPECT_FALSE(s.recognition.single_face.enabled);
+  EXPECT_DOUBLE_EQ(s.recognition.search.line_step, 0.004);
+}
+
 TEST(SceneTest, DefaultsLiveInOnePlace) {
   const Scene s = parse_scene("objects:\n  - model: model_stub.yaml\n", kDir + "inline.yaml");
   EXPECT_EQ(s.recognition.high_threshold, 5);  // the paper's threshold
@@ -74,6 +86,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"nan_pose.yaml", ":7: key 'drop.placed[0].position': expected a list of 3 finite numbers, got '.nan'"},
         BadScene{"wrong_type.yaml", ":4: key 'recognition.high_threshold': expected an integer, got 'five'"},
         BadScene{"low_above_high.yaml", ":5: key 'recognition.low_threshold': must not exceed high_threshold (3)"},
+        BadScene{"verification_typo.yaml",
+                 ":5: key 'recognition.verification.inlier_tol': unknown key (expected one of: sample_spacing, coarse_spacing, "
+                 "inlier_tolerance, see_through_margin, max_see_through, min_samples, min_inlier_fraction, "
+                 "min_free_inlier_fraction, min_inliers, through_weight, hidden_weight, max_possible_see_through, "
+                 "claim_cell_px, rival_overlap)"},
+        BadScene{"face_fill_range.yaml", ":5: key 'recognition.single_face.min_fill': value 1.5 out of range [0.1, 1]"},
         BadScene{"no_objects.yaml", ":1: key 'objects': missing (expected a list of {model, count})"},
         BadScene{"invalid_yaml.yaml", ":3: invalid YAML: end of map flow not found"},
         BadScene{"bad_condition.yaml",

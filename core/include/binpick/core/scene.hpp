@@ -1,11 +1,12 @@
 // The scene description (an immutable model): bin, objects, camera, sensor model, drop, layout,
-// recognition, planning and loop parameters. Every default lives here, in one place, and is
-// documented in scenes/README.md. load_scene() validates a YAML file against these structs.
+// recognition, planning and loop parameters. Every default lives in these structs (recognition's in
+// recognition_params.hpp), documented in scenes/README.md; load_scene() validates a YAML file against them.
 #pragma once
 
 #include "binpick/core/camera.hpp"
 #include "binpick/core/geometry.hpp"
 #include "binpick/core/gripper.hpp"
+#include "binpick/core/recognition_params.hpp"
 
 #include <cstdint>
 #include <filesystem>
@@ -83,31 +84,6 @@ struct SensorParams {
 struct CameraParams {
   CameraIntrinsics intrinsics;
   Eigen::Vector3d position_W{0.0, 0.0, 1.0};  ///< camera looks straight down from here
-};
-
-struct RecognitionParams {
-  // features
-  double normal_radius_px = 3;        ///< half window for normal estimation
-  double plane_angle_tol = 0.12;      ///< rad, region growing normal tolerance
-  double plane_distance_tol = 0.002;  ///< m, region growing distance tolerance
-  int min_region_pixels = 60;
-  double min_plane_area = 2.0e-4;  ///< m²
-  bool cylinders = true;
-  // pair matching
-  double pair_angle_tol = 0.12;    ///< rad
-  double size_tolerance = 1.3;     ///< a patch may be this much larger than its model face
-  double max_pair_distance = 0.0;  ///< m, 0 = model diameter
-  // Hough space
-  double hough_bin = 0.1745;  ///< rad (10°), bin size of each rotation axis
-  int high_threshold = 5;     ///< paper: 5
-  int low_threshold = 2;
-  // positions
-  double cluster_radius = 0.01;      ///< m
-  double possible_interval = 0.01;   ///< m, spacing of representative positions
-  double conflict_tolerance = 0.01;  ///< m
-  // beyond the paper
-  bool refine = true;
-  bool verify = true;
 };
 
 enum class Condition { kKnown, kDetected, kDetectedPossible };
