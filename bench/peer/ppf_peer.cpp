@@ -10,6 +10,7 @@
 #include "binpick/core/file_util.hpp"
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/rng.hpp"
+#include "binpick/core/timing.hpp"
 #include "binpick/recognition/evaluate.hpp"
 
 #include <nlohmann/json.hpp>
@@ -30,8 +31,9 @@
 namespace {
 
 using binpick::InputError;
+using binpick::ms_since;
 using binpick::require_input;
-using Clock = std::chrono::steady_clock;
+using Clock = binpick::SteadyClock;
 using Json = nlohmann::json;
 
 // ---- peer settings (all relative values are fractions of the model diameter) ----
@@ -87,8 +89,6 @@ Args parse(int argc, char** argv) {
                 "binpick_ppf_peer: expected --model M.yaml --out F.json DIR [DIR...]");
   return a;
 }
-
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 // Area-weighted uniform points on the mesh with face normals (object frame, metres), Nx6 CV_32F.
 cv::Mat sample_mesh(const binpick::TriangleMesh& mesh, binpick::Rng& rng) {

@@ -4,6 +4,7 @@
 #include "features_detail.hpp"
 
 #include "binpick/core/error.hpp"
+#include "binpick/core/timing.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -31,10 +32,6 @@ void validate_depth_for_features(const DepthImage& depth, const CameraIntrinsics
 }  // namespace detail
 
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 // Images at least this size are binned 2×2; smaller ones (unit tests' tiny inputs, thumbnails) keep
 // every pixel, where a face would otherwise shrink to a handful of cells.
