@@ -13,7 +13,8 @@ function(binpick_add_test_suite module)
   add_executable(binpick_${module}_tests ${_srcs})
   target_link_libraries(binpick_${module}_tests PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
   # test_paths.hpp: BINPICK_SHARED_ASSETS, BINPICK_TEST_DATA, BINPICK_SOURCE_DIR.
-  target_include_directories(binpick_${module}_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  # tests/ itself: helpers every module's tests share (expect_throws.hpp).
+  target_include_directories(binpick_${module}_tests PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR})
   gtest_discover_tests(binpick_${module}_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     DISCOVERY_TIMEOUT 60

@@ -10,6 +10,7 @@ TrialContext load_context(const Scene& scene) {
   TrialContext context;
   context.scene = scene;
   for (const auto& spec : scene.objects) context.models.push_back(load_model(spec.model));
+  context.recognition_models = recognition::compile(context.models, scene.recognition);
   if (scene.planning.arm) {
     if (scene.planning.robot_urdf.empty()) {
       context.robot = planning::load_project_arm(BINPICK_SOURCE_DIR);

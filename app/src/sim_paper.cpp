@@ -63,6 +63,7 @@ int run_paper_sim20_command(const PaperCommand& command) {
 
   std::vector<double> planes, features, votes, pct, correct, false_det, low_peaks, possible, covered, undetected, ms, recall;
   Json per_seed = Json::array();
+  recognition::RecognitionWorkspace workspace;
   for (int k = 0; k < command.seeds; ++k) {
     const std::uint64_t seed = scene.seed + static_cast<std::uint64_t>(k);
     Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
@@ -72,7 +73,7 @@ int run_paper_sim20_command(const PaperCommand& command) {
     const Frame frame = sensor.render(view);
     const DepthImage depth = sensor.sense(frame, view, sensor_rng);
     const auto t0 = std::chrono::steady_clock::now();
-    const auto rec = recognition::recognize(context.models, depth, camera, scene.recognition);
+    const auto rec = recognition::recognize(context.recognition_models, depth, camera, scene.recognition, workspace);
     const double elapsed = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     const auto e = recognition::evaluate(context.models, rec, sensor.ground_truth(frame, view));
     const auto& s = rec.stats;

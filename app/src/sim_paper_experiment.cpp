@@ -56,7 +56,8 @@ FirstFrame first_frame(const TrialContext& context) {
   const auto truth = sensor.ground_truth(frame, view);
   for (std::size_t i = 0; i < f.truth.size() && i < truth.size(); ++i) f.truth[i].visible_fraction = truth[i].visible_fraction;
   const DepthImage depth = sensor.sense(frame, view, sensor_rng);
-  f.rec = recognition::recognize(context.models, depth, camera, scene.recognition);
+  recognition::RecognitionWorkspace workspace;
+  f.rec = recognition::recognize(context.recognition_models, depth, camera, scene.recognition, workspace);
   f.order = planning::rank_highest_first(context.models, f.rec.detected);
   return f;
 }

@@ -3,6 +3,7 @@
 // truth is read to render the scene and, afterwards, to judge what happened.
 #include "binpick/app/images.hpp"
 #include "binpick/app/trial.hpp"
+#include "binpick/core/timing.hpp"
 #include "binpick/planning/environment.hpp"
 #include "binpick/planning/planner.hpp"
 #include "binpick/recognition/evaluate.hpp"
@@ -17,10 +18,6 @@
 
 namespace binpick::app {
 namespace {
-
-double ms_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 
 Json vec_json(const Eigen::Vector3d& v) {
   // Rounded to 0.1 µm / 1e-7 rad so logs stay readable; still bit-stable for identical runs.
@@ -111,6 +108,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   constexpr double kSameTargetAngle = 0.2;      // rad
   Frame frame;                                  // reused: fresh 6 MB buffers every frame would cost page faults
   DepthImage depth;
+  recognition::RecognitionWorkspace workspace;  // recognition's per-frame scratch, reused
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
     if (remaining.empty()) {
@@ -137,7 +135,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
     // --- recognition: the depth image and the camera, nothing else
     ts = std::chrono::steady_clock::now();
-    const recognition::RecognitionResult rec = recognition::recognize(context.models, depth, camera, scene.recognition);
+    const recognition::RecognitionResult rec =
+        recognition::recognize(context.recognition_models, depth, camera, scene.recognition, workspace);
     t["recognize_ms"] = ms_since(ts);
 
     // --- planning: recognition's output (ground truth only in `known`)

@@ -11,7 +11,6 @@
 #include "binpick/recognition/features.hpp"
 #include "binpick/recognition/recognize.hpp"
 #include "heap_frames.hpp"
-#include "../../recognition/src/recognize_detail.hpp"
 #include "../../recognition/src/simd_level.hpp"
 
 #include <benchmark/benchmark.h>
@@ -96,10 +95,13 @@ void BM_RecognizeHeapFrames(benchmark::State& state) {
   std::vector<double> features(n), positions(n), refine(n), total(n);
   double detected = 0.0;
   std::size_t runs = 0;
+  // As the closed loop runs: the models compiled once, one workspace for every frame.
+  const std::vector<binpick::recognition::RecognitionModel> compiled = binpick::recognition::compile(models, params);
+  binpick::recognition::RecognitionWorkspace workspace;
   for (auto _ : state) {
     detected = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
-      const auto r = binpick::recognition::recognize(models, all[k].depth, all[k].camera, params);
+      const auto r = binpick::recognition::recognize(compiled, all[k].depth, all[k].camera, params, workspace);
       benchmark::DoNotOptimize(r.detected.data());
       features[k] += r.stats.features_ms;
       positions[k] += r.stats.positions_ms + r.stats.possible_ms;
@@ -134,11 +136,13 @@ void BM_RecognizeAfterFeaturesHeapFrames(benchmark::State& state) {
   std::vector<double> positions(n), refine(n), total(n);
   double detected = 0.0;
   std::size_t runs = 0;
+  const std::vector<binpick::recognition::RecognitionModel> compiled = binpick::recognition::compile(models, params);
+  binpick::recognition::RecognitionWorkspace workspace;
   for (auto _ : state) {
     detected = 0.0;
     for (std::size_t k = 0; k < n; ++k) {
       const auto r =
-          binpick::recognition::detail::recognize_without_features(models, scene[k], all[k].camera, params, &all[k].depth);
+          binpick::recognition::recognize_features(compiled, scene[k], all[k].camera, params, workspace, &all[k].depth);
       benchmark::DoNotOptimize(r.detected.data());
       positions[k] += r.stats.positions_ms + r.stats.possible_ms;
       refine[k] += r.stats.refine_ms;

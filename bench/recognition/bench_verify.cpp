@@ -7,8 +7,8 @@
 #include "binpick/core/scene.hpp"
 #include "binpick/core/source_paths.hpp"
 #include "binpick/recognition/recognize.hpp"
-#include "binpick/recognition/search_samples.hpp"
-#include "binpick/recognition/verify.hpp"
+#include "../../recognition/src/search_samples.hpp"
+#include "../../recognition/src/verify.hpp"
 #include "heap_frames.hpp"
 
 #include <benchmark/benchmark.h>

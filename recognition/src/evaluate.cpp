@@ -2,7 +2,7 @@
 #include "binpick/recognition/evaluate.hpp"
 
 #include "binpick/core/error.hpp"
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <algorithm>
 #include <limits>

@@ -1,5 +1,5 @@
 // Poses from a single whole face: normal plus covering-rectangle axes give the rotation.
-#include "binpick/recognition/face_poses.hpp"
+#include "face_poses.hpp"
 
 #include <cmath>
 #include <utility>

@@ -1,5 +1,5 @@
 // Near-symmetries: half turns that map most of a model onto itself, found from surface samples.
-#include "binpick/recognition/flips.hpp"
+#include "flips.hpp"
 
 #include <cmath>
 #include <cstdint>

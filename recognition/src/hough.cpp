@@ -1,5 +1,5 @@
 // Sparse orientation accumulator over rotation vectors.
-#include "binpick/recognition/hough.hpp"
+#include "hough.hpp"
 
 #include "binpick/core/error.hpp"
 

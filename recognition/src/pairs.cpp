@@ -1,5 +1,5 @@
 // Model feature pairs and the rotation helpers used by voting, peaks and positions.
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <Eigen/SVD>
 

@@ -1,6 +1,6 @@
 // Peak search in the orientation accumulator: 3x3x3 neighbourhood sums, local maxima with
 // deterministic ties, symmetry-aware merging and vote membership.
-#include "binpick/recognition/hough.hpp"
+#include "hough.hpp"
 
 #include <Eigen/Geometry>
 

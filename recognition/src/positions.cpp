@@ -1,5 +1,5 @@
 // Vote lines, rectangle bounds and position clustering.
-#include "binpick/recognition/positions.hpp"
+#include "positions.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>

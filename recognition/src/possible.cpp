@@ -1,5 +1,5 @@
 // Low-peak consistency and representative positions.
-#include "binpick/recognition/possible.hpp"
+#include "possible.hpp"
 
 #include <algorithm>
 #include <cmath>

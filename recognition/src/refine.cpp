@@ -1,7 +1,7 @@
 // Plane-to-plane pose refinement and depth-image verification.
-#include "binpick/recognition/refine.hpp"
+#include "refine.hpp"
 
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <Eigen/Eigenvalues>
 

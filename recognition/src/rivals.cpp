@@ -1,14 +1,14 @@
 // Rival poses of one object: the single-face pose that explains the seen surface worse gives way.
-#include "binpick/recognition/rivals.hpp"
+#include "rivals.hpp"
 
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <algorithm>
 #include <iterator>
 
 namespace binpick::recognition {
 
-std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::vector<ObjectModel>& models,
+std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::vector<std::vector<Eigen::Matrix3d>>& symmetries,
                                 const RivalParams& params) {
   std::vector<char> beaten(poses.size(), 0);
   std::vector<std::int32_t> shared;
@@ -24,7 +24,7 @@ std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::
       if (shared.size() < static_cast<std::size_t>(params.min_shared) ||
           static_cast<double>(shared.size()) < params.min_overlap * smaller)
         continue;
-      if (symmetric_rotation_angle(a.R_CO, b.R_CO, models[a.model].symmetries) < params.min_angle) continue;
+      if (symmetric_rotation_angle(a.R_CO, b.R_CO, symmetries[a.model]) < params.min_angle) continue;
       if (a.single_face && a.score + params.margin < b.score)
         beaten[i] = 1;
       else if (b.single_face && b.score + params.margin < a.score)

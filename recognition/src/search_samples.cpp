@@ -1,6 +1,6 @@
 // samples_for_search: the angle between a sample's normal and its line of sight bounds what a small
 // move can change.
-#include "binpick/recognition/search_samples.hpp"
+#include "search_samples.hpp"
 
 #include "simd_level.hpp"
 #include "verify_simd.hpp"

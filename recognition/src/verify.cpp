@@ -1,5 +1,5 @@
 // Surface samples of a model and their agreement with a depth image under a pose.
-#include "binpick/recognition/verify.hpp"
+#include "verify.hpp"
 
 #include "binpick/core/error.hpp"
 #include "simd_level.hpp"

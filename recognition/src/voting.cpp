@@ -1,7 +1,7 @@
 // Dot voting (paper §4): scene pair × ordered model pair -> type, angle and size checks -> the
 // finite set of rotations the match fixes. Planes fix a direction with sign (normals point to the
 // camera / outward); a cylinder axis has no sign, hence two candidates per cylinder.
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <algorithm>
 #include <cmath>

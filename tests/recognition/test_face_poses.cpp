@@ -1,10 +1,10 @@
 // Poses from one whole face (the face's rectangle fixes the pose up to its half turn) and
 // near-symmetries (half turns that keep most of a model's surface): known answers on small models,
 // and end to end on a ray-cast scene whose objects show one face only.
-#include "binpick/recognition/face_poses.hpp"
-#include "binpick/recognition/flips.hpp"
+#include "../../recognition/src/face_poses.hpp"
+#include "../../recognition/src/flips.hpp"
 #include "binpick/recognition/evaluate.hpp"
-#include "binpick/recognition/pairs.hpp"
+#include "../../recognition/src/pairs.hpp"
 #include "binpick/recognition/recognize.hpp"
 
 #include "test_features_raycast.hpp"

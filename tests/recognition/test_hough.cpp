@@ -1,5 +1,5 @@
 // The orientation accumulator: parametrization, cells, memory.
-#include "binpick/recognition/hough.hpp"
+#include "../../recognition/src/hough.hpp"
 
 #include "binpick/core/error.hpp"
 #include "test_recognize_fixtures.hpp"

@@ -1,5 +1,5 @@
 // Model feature pairs, rotation helpers and symmetry folding.
-#include "binpick/recognition/pairs.hpp"
+#include "../../recognition/src/pairs.hpp"
 
 #include "test_recognize_fixtures.hpp"
 

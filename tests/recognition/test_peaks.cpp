@@ -1,5 +1,5 @@
 // Peaks: a symmetric model folds its votes into one peak; high and low peaks; determinism.
-#include "binpick/recognition/hough.hpp"
+#include "../../recognition/src/hough.hpp"
 
 #include "test_recognize_fixtures.hpp"
 

@@ -1,6 +1,6 @@
 // Positions from plane correspondences: three planes give the exact position, two planes a line
 // bounded by the rectangles, clustering separates objects with the same orientation.
-#include "binpick/recognition/positions.hpp"
+#include "../../recognition/src/positions.hpp"
 
 #include "test_recognize_fixtures.hpp"
 

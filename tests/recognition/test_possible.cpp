@@ -1,5 +1,5 @@
 // Representative positions along a possible object's free line, and the low-peak conflict check.
-#include "binpick/recognition/possible.hpp"
+#include "../../recognition/src/possible.hpp"
 
 #include <gtest/gtest.h>
 

@@ -6,7 +6,7 @@
 #include "binpick/core/object_model.hpp"
 #include "binpick/core/rng.hpp"
 #include "binpick/recognition/features.hpp"
-#include "binpick/recognition/pairs.hpp"
+#include "../../recognition/src/pairs.hpp"
 
 #include <Eigen/Geometry>
 

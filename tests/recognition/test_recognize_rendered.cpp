@@ -1,10 +1,12 @@
 // End to end on ray-cast depth images: recognize() on boxes lying on a floor (features from the
 // image by extract_features, then the Hough pipeline), evaluated against the poses rendered.
+#include "binpick/core/error.hpp"
 #include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
-#include "binpick/recognition/refine.hpp"
+#include "../../recognition/src/refine.hpp"
 
 #include "test_features_raycast.hpp"
+#include "expect_throws.hpp"
 #include "test_recognize_fixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -66,9 +68,9 @@ void expect_same(const RecognitionResult& a, const RecognitionResult& b) {
   EXPECT_EQ(a.stats.suppressed, b.stats.suppressed);
 }
 
-// The per-thread model cache must not change any result, and a model changed in place (same
-// address, other mesh) must not be served the old model's samples.
-TEST(RecognizeRendered, ModelCacheGivesTheSameResults) {
+// Models compiled once and a workspace reused over frames give the one-shot results bit for bit: the
+// workspace carries nothing from one frame into the next, and a recompiled model uses its own samples.
+TEST(RecognizeRendered, CompiledModelsAndAReusedWorkspaceGiveTheOneShotResults) {
   const Eigen::Vector3d half(0.05, 0.03, 0.02);
   std::vector<ObjectModel> models{testing::make_box_model(half, true)};
   test::RaycastScene scene;
@@ -81,28 +83,43 @@ TEST(RecognizeRendered, ModelCacheGivesTheSameResults) {
   }
   Camera camera;
   const DepthImage depth = test::render(scene, camera.intrinsics);
+  test::RaycastScene other = scene;
+  other.boxes.pop_back();
+  const DepthImage depth_other = test::render(other, camera.intrinsics);
   RecognitionParams params;
   params.high_threshold = 3;
-  set_model_cache_enabled(false);
   const RecognitionResult fresh = recognize(models, depth, camera, params);
-  EXPECT_EQ(model_cache_entries(), 0u);
-  set_model_cache_enabled(true);
-  const RecognitionResult first = recognize(models, depth, camera, params);
-  EXPECT_EQ(model_cache_entries(), 1u);
-  const RecognitionResult cached = recognize(models, depth, camera, params);
-  EXPECT_EQ(model_cache_entries(), 1u);
+  const RecognitionResult fresh_other = recognize(models, depth_other, camera, params);
   EXPECT_GE(fresh.detected.size(), 2u);
-  expect_same(fresh, first);
-  expect_same(fresh, cached);
+  EXPECT_EQ(fresh_other.detected.size() + 1, fresh.detected.size());
 
-  // The same vector element, now a box twice as long: its verification samples must be its own.
+  const std::vector<RecognitionModel> compiled = compile(models, params);
+  RecognitionWorkspace workspace;
+  expect_same(fresh, recognize(compiled, depth, camera, params, workspace));
+  expect_same(fresh_other, recognize(compiled, depth_other, camera, params, workspace));
+  expect_same(fresh, recognize(compiled, depth, camera, params, workspace));
+
+  // A box twice as long, compiled anew: its verification samples are its own.
   models[0] = testing::make_box_model(Eigen::Vector3d(0.10, 0.03, 0.02), true);
-  const RecognitionResult changed = recognize(models, depth, camera, params);
-  EXPECT_EQ(model_cache_entries(), 2u);
-  set_model_cache_enabled(false);
-  const RecognitionResult changed_fresh = recognize(models, depth, camera, params);
-  set_model_cache_enabled(true);
-  expect_same(changed, changed_fresh);
+  const std::vector<RecognitionModel> longer = compile(models, params);
+  expect_same(recognize(models, depth, camera, params), recognize(longer, depth, camera, params, workspace));
+}
+
+// A model compiled for other verification samples than the frame asks for is refused, by name.
+TEST(RecognizeRendered, ModelCompiledWithOtherVerificationParametersIsRefused) {
+  const std::vector<ObjectModel> models{testing::make_box_model(Eigen::Vector3d(0.05, 0.03, 0.02), true)};
+  Camera camera;
+  test::RaycastScene scene;
+  scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
+  const DepthImage depth = test::render(scene, camera.intrinsics);
+  RecognitionParams params;
+  const std::vector<RecognitionModel> compiled = compile(models, params);
+  params.verification.sample_spacing = 0.005;
+  RecognitionWorkspace workspace;
+  BINPICK_EXPECT_THROWS_MESSAGE(recognize(compiled, depth, camera, params, workspace), InputError,
+                                "recognition: model '" + models[0].name +
+                                    "' was compiled with other verification parameters than the frame's (compile it with the "
+                                    "same recognition parameters)");
 }
 
 // An object seen on one face only (the L-block's L face, nothing else visible): the noisy region's

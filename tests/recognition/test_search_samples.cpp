@@ -1,6 +1,6 @@
 // samples_for_search: for every pose a local search can reach, the reduced sample set gives
 // depth_support's counts exactly; and it is materially smaller than the whole set.
-#include "binpick/recognition/search_samples.hpp"
+#include "../../recognition/src/search_samples.hpp"
 
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/rng.hpp"

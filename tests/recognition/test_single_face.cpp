@@ -1,7 +1,7 @@
 // Single-face poses from a face the model ignores for pair votes (the paper's base plane): an
 // object lying upside down shows the camera that face only, and must still be detected.
 #include "binpick/recognition/evaluate.hpp"
-#include "binpick/recognition/face_poses.hpp"
+#include "../../recognition/src/face_poses.hpp"
 #include "binpick/recognition/recognize.hpp"
 
 #include "test_features_raycast.hpp"

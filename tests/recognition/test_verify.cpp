@@ -1,13 +1,13 @@
 // Depth verification: surface samples spread by area, support of a pose against a ray-cast image
 // (true pose confirmed, a shifted one seen through), and recognize() keeping one detection per
 // object when the image is used to rank and suppress hypotheses.
-#include "binpick/recognition/verify.hpp"
+#include "../../recognition/src/verify.hpp"
 
 #include "binpick/core/error.hpp"
 #include "binpick/core/model_io.hpp"
 #include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
-#include "binpick/recognition/search_samples.hpp"
+#include "../../recognition/src/search_samples.hpp"
 
 #include "../../recognition/src/simd_level.hpp"
 #include "../../recognition/src/verify_detail.hpp"

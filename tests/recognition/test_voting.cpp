@@ -1,6 +1,6 @@
 // Dot votes from scene pairs: the known rotation from two planes, a cylinder's two orientations,
 // size and distance checks, symmetric duplicates.
-#include "binpick/recognition/pairs.hpp"
+#include "../../recognition/src/pairs.hpp"
 
 #include "test_recognize_fixtures.hpp"
 

@@ -6,6 +6,7 @@
 #include "binpick/core/object_model.hpp"
 #include "binpick/core/scene.hpp"
 #include "binpick/planning/robot_model.hpp"
+#include "binpick/recognition/recognize.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -19,11 +20,13 @@ namespace binpick::app {
 
 using Json = nlohmann::ordered_json;
 
-/// What every trial of a batch shares, loaded once: the scene, its models (one per
-/// scene.objects entry) and the robot (when the arm is on).
+/// What every trial of a batch shares, loaded and compiled once, read-only across trials and
+/// threads: the scene, its models (one per scene.objects entry), the models compiled for
+/// recognition with the scene's parameters, and the robot (when the arm is on).
 struct TrialContext {
   Scene scene;
   std::vector<ObjectModel> models;
+  std::vector<recognition::RecognitionModel> recognition_models;
   std::optional<planning::RobotModel> robot;
 };
 

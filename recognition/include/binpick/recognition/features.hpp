@@ -4,7 +4,7 @@
 
 #include "binpick/core/camera.hpp"
 #include "binpick/core/depth_image.hpp"
-#include "binpick/core/scene.hpp"
+#include "binpick/core/recognition_params.hpp"
 
 #include <Eigen/Core>
 

@@ -7,11 +7,12 @@
 #include "binpick/core/depth_image.hpp"
 #include "binpick/core/object_model.hpp"
 #include "binpick/core/perception.hpp"
-#include "binpick/core/scene.hpp"
+#include "binpick/core/recognition_params.hpp"
 #include "binpick/recognition/features.hpp"
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 namespace binpick::recognition {
@@ -60,35 +61,80 @@ struct RecognitionResult {
   std::vector<HoughCell> hough;
 };
 
-/// Everything after feature extraction: pair matching, voting, peaks, positions, clustering,
-/// possible objects, optional refinement (params.refine). Poses are returned in the world frame
-/// (X_WO = camera.X_WC · X_CO). Used by recognize() and by tests on synthetic features.
+namespace detail {
+struct CompiledModel;
+struct WorkspaceData;
+}  // namespace detail
+
+/// An object model compiled for recognition (MuJoCo's const mjModel): everything that depends only
+/// on the part and the parameters (the model's surface samples for depth verification, its
+/// near-symmetries and their distinct samples), computed once and shared read-only by every frame
+/// and thread. Copies share the same data. Default-constructed = empty (recognize() rejects it).
+class RecognitionModel {
+ public:
+  RecognitionModel() = default;
+  /// The model it was compiled from.
+  [[nodiscard]] const ObjectModel& object() const;
+  [[nodiscard]] bool empty() const { return data_ == nullptr; }
+  /// Internal to recognition (the stages read it).
+  [[nodiscard]] const detail::CompiledModel& compiled() const { return *data_; }
+
+ private:
+  friend RecognitionModel compile(const ObjectModel& model, const RecognitionParams& params);
+  std::shared_ptr<const detail::CompiledModel> data_;
+};
+
+/// Compiles one model for frames recognized with `params` (only params.verification and
+/// params.search's symmetry keys enter; a frame with other values there is an InputError).
 /// Throws InputError for out-of-range parameters.
-RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features, const Camera& camera,
-                                     const RecognitionParams& params);
+RecognitionModel compile(const ObjectModel& model, const RecognitionParams& params);
+/// Compiles each model in order.
+std::vector<RecognitionModel> compile(const std::vector<ObjectModel>& models, const RecognitionParams& params);
 
-/// The same with the depth image the features came from (nullptr = as above). With it and
-/// params.verify, every hypothesis is checked against the image before duplicate suppression: one
-/// whose camera-facing surface the sensor sees through is rejected, the rest are ranked by the
-/// surface the image confirms, and one whose confirmed pixels a stronger one already explains is
-/// a duplicate. The refined pose is kept when the image confirms it more than the voted one.
-/// Beyond the paper, with the image only: low peaks of at least 3 votes and single whole faces
-/// (face_poses.hpp) are tried as detections under a stricter verification, and a pose is replaced
-/// by its half-turned twin (flips.hpp) when the image confirms the twin clearly more.
-RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features, const Camera& camera,
-                                     const RecognitionParams& params, const DepthImage* depth);
+/// Per-frame scratch of recognize() (MuJoCo's mjData): the memo tables of depth scores and the claim
+/// grid of duplicate suppression, kept between frames so that their memory is reused. One per thread
+/// (not thread-safe); it carries nothing from one frame into the next.
+class RecognitionWorkspace {
+ public:
+  RecognitionWorkspace();
+  ~RecognitionWorkspace();
+  RecognitionWorkspace(RecognitionWorkspace&&) noexcept;
+  RecognitionWorkspace& operator=(RecognitionWorkspace&&) noexcept;
+  RecognitionWorkspace(const RecognitionWorkspace&) = delete;
+  RecognitionWorkspace& operator=(const RecognitionWorkspace&) = delete;
+  [[nodiscard]] detail::WorkspaceData& data() { return *data_; }
 
-/// Model-only verification data (surface samples, near-symmetries) is computed once per model
-/// content and kept per thread (a few models; keyed by the mesh and box, compared exactly). Off,
-/// every call recomputes it (the results are the same; for tests). Affects the calling thread only.
-void set_model_cache_enabled(bool enabled);
-/// Models held by the calling thread's cache.
-std::size_t model_cache_entries();
+ private:
+  std::unique_ptr<detail::WorkspaceData> data_;
+};
 
-/// Runs the whole pipeline. Models with fewer than two usable features are skipped (a warning
-/// via the logger); an all-NaN image gives an empty result. Throws InputError when the image
-/// size does not match the camera.
+/// Runs the whole pipeline on a depth image: features, pair votes, peaks, positions, single-face
+/// poses, refinement, verification against the image, duplicate suppression, possible objects.
+/// Models with fewer than two usable features cast no pair votes (a warning via the logger). An
+/// all-NaN image gives an empty result. Poses are in the world frame (X_WO = camera.X_WC · X_CO).
+/// Throws InputError when the image size does not match the camera, for out-of-range parameters,
+/// or for a model compiled with other verification parameters.
+RecognitionResult recognize(const std::vector<RecognitionModel>& models, const DepthImage& depth, const Camera& camera,
+                            const RecognitionParams& params, RecognitionWorkspace& workspace);
+
+/// Everything after feature extraction, on given features (tests and benchmarks on synthetic
+/// features). With the depth image the features came from and params.verify, every hypothesis is
+/// checked against it before duplicate suppression: one whose camera-facing surface the sensor sees
+/// through is rejected, the rest are ranked by the surface the image confirms, and one whose
+/// confirmed pixels a stronger one already explains is a duplicate. Beyond the paper, with the
+/// image only: low peaks of a few votes and single whole faces are tried as detections under a
+/// stricter verification, and a pose is replaced by its half-turned twin when the image confirms the
+/// twin clearly more. Without the image (nullptr) the paper's method alone. result.features is left
+/// empty (the caller has them).
+RecognitionResult recognize_features(const std::vector<RecognitionModel>& models, const SceneFeatures& features,
+                                     const Camera& camera, const RecognitionParams& params, RecognitionWorkspace& workspace,
+                                     const DepthImage* depth = nullptr);
+
+/// One-shot forms for a single frame (a command on one image, tests): compile the models for this
+/// call alone. A loop over frames compiles once and keeps a workspace instead.
 RecognitionResult recognize(const std::vector<ObjectModel>& models, const DepthImage& depth, const Camera& camera,
                             const RecognitionParams& params);
+RecognitionResult recognize_features(const std::vector<ObjectModel>& models, const SceneFeatures& features, const Camera& camera,
+                                     const RecognitionParams& params, const DepthImage* depth = nullptr);
 
 }  // namespace binpick::recognition

@@ -30,8 +30,8 @@ struct RivalParams {
 /// Which poses lose to a rival: a single-face pose that shares its confirmed cells with a pose
 /// scoring more by `margin` (a pose from pair votes is not displaced this way: measured on the
 /// ideal heaps, letting it lose cost one correct object and added one false). One flag per pose.
-/// `models` gives the symmetries; a pose's model index must be valid.
-std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::vector<ObjectModel>& models,
+/// `symmetries[m]` are model m's symmetries; a pose's model index must be valid.
+std::vector<char> beaten_rivals(const std::vector<RivalPose>& poses, const std::vector<std::vector<Eigen::Matrix3d>>& symmetries,
                                 const RivalParams& params);
 
 }  // namespace binpick::recognition

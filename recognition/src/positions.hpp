@@ -5,8 +5,8 @@
 
 #include "binpick/core/object_model.hpp"
 #include "binpick/recognition/features.hpp"
-#include "binpick/recognition/hough.hpp"
-#include "binpick/recognition/pairs.hpp"
+#include "hough.hpp"
+#include "pairs.hpp"
 
 #include <Eigen/Core>
 

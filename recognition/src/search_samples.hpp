@@ -3,7 +3,7 @@
 #pragma once
 
 #include "binpick/core/geometry.hpp"
-#include "binpick/recognition/verify.hpp"
+#include "verify.hpp"
 
 #include <Eigen/Core>
 

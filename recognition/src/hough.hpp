@@ -6,7 +6,7 @@
 
 #include "binpick/core/object_model.hpp"
 #include "binpick/core/scene.hpp"
-#include "binpick/recognition/pairs.hpp"
+#include "pairs.hpp"
 
 #include <Eigen/Core>
 

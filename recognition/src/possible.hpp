@@ -2,7 +2,7 @@
 // orientation and a position bounded along one line, sampled at representative positions.
 #pragma once
 
-#include "binpick/recognition/positions.hpp"
+#include "positions.hpp"
 
 #include <Eigen/Core>
 

@@ -3,7 +3,7 @@
 #pragma once
 #include "binpick/core/depth_image.hpp"
 #include "binpick/core/object_model.hpp"
-#include "binpick/recognition/verify.hpp"
+#include "verify.hpp"
 
 #include <vector>
 

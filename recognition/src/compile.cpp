@@ -1,0 +1,48 @@
+// Compiling object models for recognition (RecognitionModel) and the per-frame workspace.
+#include "binpick/core/error.hpp"
+#include "stages.hpp"
+
+#include <memory>
+#include <utility>
+
+namespace binpick::recognition {
+
+const ObjectModel& RecognitionModel::object() const {
+  require_input(data_ != nullptr, "recognition: an empty RecognitionModel (not compiled)");
+  return data_->object;
+}
+
+RecognitionModel compile(const ObjectModel& model, const RecognitionParams& params) {
+  auto data = std::make_shared<detail::CompiledModel>();
+  data->object = model;
+  data->verify_params = params.verification;
+  data->search_params = params.search;
+  if (params.verify) {
+    const VerifyParams& v = params.verification;
+    const PoseSearchParams& s = params.search;
+    require_input(v.sample_spacing > 0.0 && v.coarse_spacing > 0.0 && s.reference_spacing > 0.0,
+                  "recognition.verification: sample spacings must be > 0");
+    data->verification = true;
+    data->fine = sample_surface(model, v.sample_spacing);
+    data->coarse = sample_surface(model, v.coarse_spacing);
+    data->flips =
+        near_symmetries(model, data->fine, sample_surface(model, s.reference_spacing), s.symmetry_tolerance, s.min_near_symmetry);
+  }
+  RecognitionModel out;
+  out.data_ = std::move(data);
+  return out;
+}
+
+std::vector<RecognitionModel> compile(const std::vector<ObjectModel>& models, const RecognitionParams& params) {
+  std::vector<RecognitionModel> out;
+  out.reserve(models.size());
+  for (const auto& m : models) out.push_back(compile(m, params));
+  return out;
+}
+
+RecognitionWorkspace::RecognitionWorkspace() : data_(std::make_unique<detail::WorkspaceData>()) {}
+RecognitionWorkspace::~RecognitionWorkspace() = default;
+RecognitionWorkspace::RecognitionWorkspace(RecognitionWorkspace&&) noexcept = default;
+RecognitionWorkspace& RecognitionWorkspace::operator=(RecognitionWorkspace&&) noexcept = default;
+
+}  // namespace binpick::recognition
