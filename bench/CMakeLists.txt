@@ -16,5 +16,8 @@ if(NOT BINPICK_CORE_ONLY)
   binpick_add_bench(render binpick::render binpick::core)
   binpick_add_bench(app binpick::app)
 endif()
+# Developers' tools over rendered frames (ground truth read for the report only).
+add_executable(binpick_trace_frame tools/trace_frame.cpp)
+target_link_libraries(binpick_trace_frame PRIVATE binpick::recognition binpick::core nlohmann_json::nlohmann_json)
 # OpenCV's PPF detector as the recognition peer; skipped when OpenCV is absent.
 add_subdirectory(peer)
