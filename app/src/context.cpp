@@ -2,6 +2,10 @@
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/source_paths.hpp"
 
+#if BINPICK_WITH_SIM
+#include "binpick/sim/physics_model.hpp"
+#endif
+
 #include <filesystem>
 
 namespace binpick::app {
@@ -11,6 +15,9 @@ TrialContext load_context(const Scene& scene) {
   context.scene = scene;
   for (const auto& spec : scene.objects) context.models.push_back(load_model(spec.model));
   context.recognition_models = recognition::compile(context.models, scene.recognition);
+#if BINPICK_WITH_SIM
+  context.physics = sim::compile_physics(scene, context.models);
+#endif
   if (scene.planning.arm) {
     if (scene.planning.robot_urdf.empty()) {
       context.robot = planning::load_project_arm(BINPICK_SOURCE_DIR);

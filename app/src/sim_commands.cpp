@@ -20,7 +20,7 @@ int run_render_command(const RenderCommand& command) {
   const TrialContext context = load_context(scene);
   const std::uint64_t seed = command.seed.value_or(scene.seed);
   Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
-  sim::World world(scene, context.models);
+  sim::World world(scene, context.physics);
   const sim::SettleReport settled = world.populate(drop_rng);
   const SensorView sensor(scene, context.models);
   const Camera& camera = sensor.camera();

@@ -67,7 +67,7 @@ int run_paper_sim20_command(const PaperCommand& command) {
   for (int k = 0; k < command.seeds; ++k) {
     const std::uint64_t seed = scene.seed + static_cast<std::uint64_t>(k);
     Rng drop_rng = make_rng(seed, 0, "drop"), sensor_rng = make_rng(seed, 0, "sensor");
-    sim::World world(scene, context.models);
+    sim::World world(scene, context.physics);
     (void)world.populate(drop_rng);
     const WorldSnapshot view = sensor.snapshot(world);
     const Frame frame = sensor.render(view);

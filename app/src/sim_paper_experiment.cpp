@@ -43,7 +43,7 @@ struct FirstFrame {
 FirstFrame first_frame(const TrialContext& context) {
   const Scene& scene = context.scene;
   Rng drop_rng = make_rng(scene.seed, 0, "drop"), sensor_rng = make_rng(scene.seed, 0, "sensor");
-  sim::World world(scene, context.models);
+  sim::World world(scene, context.physics);
   (void)world.populate(drop_rng);
   const SensorView sensor(scene, context.models);
   const Camera& camera = sensor.camera();

@@ -84,7 +84,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   timings["trial"] = trial;
 
   auto t0 = std::chrono::steady_clock::now();
-  sim::World world(scene, context.models);
+  sim::World world = context.physics ? sim::World(scene, context.physics) : sim::World(scene, context.models);
   const sim::SettleReport populated = world.populate(drop_rng);
   timings["drop_ms"] = ms_since(t0);
   const int objects = static_cast<int>(world.in_bin().size());

@@ -1,9 +1,12 @@
 // Physics benchmarks: drop-and-settle of 20, 50 and 100 casting-like parts and project castings,
-// the paper-sim layout, one pick execution (sweep + lift + resettle) on a settled pile of 20, and
-// the physics of whole trials on the default scene (drop, shakes, picks).
-#include "binpick/core/source_paths.hpp"
+// World construction with and without a shared PhysicsModel, the paper-sim layout, one pick
+// execution (physical and kinematic) in a settled heap of 20 castings, and the physics of whole
+// trials on the default scene (drop, shakes, picks).
+#include "binpick/core/mesh.hpp"
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/scene.hpp"
+#include "binpick/core/source_paths.hpp"
+#include "binpick/sim/physics_model.hpp"
 #include "binpick/sim/world.hpp"
 
 #include "../../tests/sim/sim_fixtures.hpp"
@@ -91,6 +94,51 @@ void BM_HeapDropAndSettleModelsCasting(benchmark::State& state) {
 BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(20)->Iterations(4)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(50)->Iterations(2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_HeapDropAndSettleModelsCasting)->Arg(100)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+/// A World per trial: range(0) = 0 compiles the models' physics in the World (hulls, primitive
+/// fits, decompositions, Bullet shapes: what every trial did before the batch shared them), 1
+/// shares one PhysicsModel compiled outside the loop. range(1) = 0: the default scene (project
+/// castings, given convex parts); 1: a T-LESS part decomposed from its mesh (../shared/assets).
+void BM_WorldConstruction(benchmark::State& state) {
+  spdlog::set_level(spdlog::level::err);
+  const bool shared = state.range(0) != 0;
+  Scene scene;
+  std::vector<ObjectModel> models;
+  try {
+    scene = load_scene(std::filesystem::path(BINPICK_SOURCE_DIR) / "scenes/default.yaml");
+    if (state.range(1) == 0) {
+      for (const auto& spec : scene.objects) models.push_back(load_model(spec.model));
+    } else {
+      const std::filesystem::path file =
+          std::filesystem::path(BINPICK_SOURCE_DIR) / "../shared/assets/tless_subset/obj_05.stl";
+      if (!std::filesystem::exists(file)) {
+        state.SkipWithError(("absent: " + file.string()).c_str());
+        return;
+      }
+      ObjectModel model;
+      model.name = "tless_obj_05";
+      model.mesh = load_mesh(file, 0.001);
+      model.mass = 0.05;
+      models = {model};
+    }
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  const std::shared_ptr<const sim::PhysicsModel> physics = shared ? sim::compile_physics(scene, models) : nullptr;
+  for (auto _ : state) {
+    if (shared) {
+      sim::World world(scene, physics);
+      benchmark::DoNotOptimize(world.in_bin());
+    } else {
+      sim::World world(scene, models);
+      benchmark::DoNotOptimize(world.in_bin());
+    }
+  }
+  state.counters["shared"] = shared ? 1 : 0;
+}
+BENCHMARK(BM_WorldConstruction)->Args({0, 0})->Args({1, 0})->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WorldConstruction)->Args({0, 1})->Args({1, 1})->Iterations(3)->Unit(benchmark::kMicrosecond);
 
 void BM_PaperSimLayout(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);

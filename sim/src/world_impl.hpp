@@ -3,6 +3,7 @@
 #pragma once
 
 #include "binpick/sim/world.hpp"
+#include "physics_model_impl.hpp"
 
 #include <btBulletCollisionCommon.h>
 #include <btBulletDynamicsCommon.h>
@@ -17,20 +18,6 @@ enum FilterGroup : int { kGroupObject = 1, kGroupBin = 2, kGroupGripper = 64 };
 /// btCollisionObject::getUserIndex2() tells what a collision object is.
 enum ObjectKind : int { kKindObject = 0, kKindBin = 1, kKindGripper = 2 };
 
-/// The collision shape and mass properties of one model, shared by all its bodies. Body frame B:
-/// centre of mass and principal axes (Bullet requires it); X_OB locates it in the object frame.
-struct ModelShape {
-  std::vector<std::unique_ptr<btConvexInternalShape>> children;  ///< hulls, or boxes (primitive_fit.hpp)
-  std::unique_ptr<btCompoundShape> compound;
-  Pose X_OB = Pose::Identity();
-  Pose X_BO = Pose::Identity();
-  btVector3 local_inertia{0, 0, 0};
-  double mass = 0.0;
-  double volume = 0.0;
-  double bounding_radius = 0.0;           ///< max distance of a hull vertex from the centre of mass
-  std::vector<Eigen::Vector3d> points_O;  ///< hull vertices of every part (object frame)
-};
-
 struct Body {
   int id = -1;
   int model = -1;
@@ -39,13 +26,27 @@ struct Body {
   bool frozen = false;  ///< settled and held fixed during settle() (see World::Impl::freeze)
 };
 
+/// Bullet's discrete world with its sleeping time held per world. Bullet reads the time a body must
+/// be slow before it sleeps from one process-wide variable (gDeactivationTime), which every World
+/// would have to write from its own thread; this world never reads it.
+class DynamicsWorld : public btDiscreteDynamicsWorld {
+ public:
+  using btDiscreteDynamicsWorld::btDiscreteDynamicsWorld;
+  /// Seconds below the sleeping thresholds before a body sleeps; 0 = never (as Bullet's 0).
+  btScalar deactivation_time = 2.0f;
+
+ protected:
+  void updateActivationState(btScalar time_step) override;
+};
+
 struct World::Impl {
-  Impl(const Scene& scene, std::vector<ObjectModel> models);
+  Impl(const Scene& scene, std::shared_ptr<const PhysicsModel> physics);
   ~Impl();
 
   Scene scene;
-  std::vector<ObjectModel> models;
-  std::vector<ModelShape> shapes;
+  std::shared_ptr<const PhysicsModel> physics;
+  const std::vector<ObjectModel>& models;  ///< physics->models()
+  const std::vector<ModelShape>& shapes;   ///< physics' shapes, read only
   bool populated = false;
   double time = 0.0;
 
@@ -53,7 +54,7 @@ struct World::Impl {
   btCollisionDispatcher dispatcher{&configuration};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
-  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
+  DynamicsWorld world{&dispatcher, &broadphase, &solver, &configuration};
 
   std::unique_ptr<btTriangleMesh> bin_triangles;  ///< a mesh bin's triangles (before the shape using them)
   std::vector<std::unique_ptr<btCollisionShape>> bin_shapes;

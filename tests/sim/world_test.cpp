@@ -33,7 +33,7 @@ TEST(WorldInput, ZeroAndNegativeCountsAreRejected) {
 
 TEST(WorldInput, ModelCountMustMatchSpecs) {
   Scene scene = make_scene(2);
-  EXPECT_NE(error_of([&] { World w(scene, {}); }).find("expected one model per spec"), std::string::npos);
+  EXPECT_NE(error_of([&] { World w(scene, std::vector<ObjectModel>{}); }).find("expected one model per spec"), std::string::npos);
 }
 
 TEST(WorldInput, NonFinitePlacedPoseIsRejected) {

@@ -13,8 +13,13 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
+
+namespace binpick::sim {
+class PhysicsModel;
+}
 
 namespace binpick::app {
 
@@ -22,15 +27,20 @@ using Json = nlohmann::ordered_json;
 
 /// What every trial of a batch shares, loaded and compiled once, read-only across trials and
 /// threads: the scene, its models (one per scene.objects entry), the models compiled for
-/// recognition with the scene's parameters, and the robot (when the arm is on).
+/// recognition with the scene's parameters, their physics (shapes shared by every trial's World)
+/// and the robot (when the arm is on).
 struct TrialContext {
   Scene scene;
   std::vector<ObjectModel> models;
   std::vector<recognition::RecognitionModel> recognition_models;
+  /// Null in a build without the simulator, or when a context is put together by hand (a trial
+  /// then compiles its own).
+  std::shared_ptr<const sim::PhysicsModel> physics;
   std::optional<planning::RobotModel> robot;
 };
 
-/// Loads the models and the robot a scene refers to. Throws InputError for bad files.
+/// Loads the models and the robot a scene refers to and compiles the models' physics. Throws
+/// InputError for bad files and for models the simulator cannot use (no mass, no convex parts).
 TrialContext load_context(const Scene& scene);
 
 struct TrialOptions {

@@ -8,6 +8,7 @@
 #include "binpick/core/pick_plan.hpp"
 #include "binpick/core/rng.hpp"
 #include "binpick/core/scene.hpp"
+#include "binpick/sim/physics_model.hpp"
 
 #include <memory>
 #include <string>
@@ -71,9 +72,13 @@ struct ExecutionParams {
 /// One trial's world. Deterministic: same scene, models, Rng state and build => bit-identical poses.
 class World {
  public:
-  /// Builds the static bin and the per-model collision shapes. `models_per_spec[i]` is the model
-  /// of scene.objects[i]. Throws InputError for bad scene values (counts, time step, bin size,
-  /// placed poses) or a model without convex parts when decomposition is off.
+  /// Builds the static bin over shapes compiled once for a batch (compile_physics(scene, models)),
+  /// which any number of Worlds share on any thread. Throws InputError for bad scene values
+  /// (counts, time step, bin size, placed poses) or a physics model compiled with other drop
+  /// parameters (margin, decompose).
+  World(const Scene& scene, std::shared_ptr<const PhysicsModel> physics);
+  /// Compiles its own physics model first: `models_per_spec[i]` is the model of scene.objects[i].
+  /// Also throws InputError for a model without mass or without convex parts when decomposition is off.
   World(const Scene& scene, std::vector<ObjectModel> models_per_spec);
   ~World();
   World(const World&) = delete;
@@ -128,8 +133,10 @@ class World {
   /// Simulated time since construction (s).
   [[nodiscard]] double time() const;
 
- private:
+  /// The Bullet world behind it (defined in sim/src, for the simulator's own sources).
   struct Impl;
+
+ private:
   std::unique_ptr<Impl> impl_;
 };
 
