@@ -31,5 +31,10 @@ planning:
   condition: detected+possible
   arm: true
   gripper: {finger_reach: 0.015}
+# The paper's result is a planning decision and an approach collision (object 1 rejected, object 2
+# picked; under detected only the fingers meet object 3): the kinematic verdict judges exactly that,
+# without the grip physics the paper did not model.
+execution:
+  mode: kinematic
 loop:
   max_attempts: 3

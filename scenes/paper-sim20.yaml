@@ -15,3 +15,6 @@ drop:
 planning:
   condition: detected+possible
   arm: false
+# The paper's simulation counts features, votes and detections; no pick is judged by physics here.
+execution:
+  mode: kinematic

@@ -47,8 +47,11 @@ Json summary_record(const Json& record) {
     for (const auto& pick : value) {
       Json p = Json::object();
       if (pick.is_object())
-        for (const auto& [k, v] : pick.items())
+        for (const auto& [k, v] : pick.items()) {
           if (!v.is_structured()) p[k] = v;
+          // summarize() counts the parts a pick disturbed; it needs no ids.
+          if (k == "disturbed" && v.is_array()) p[k] = v.size();
+        }
       picks.push_back(std::move(p));
     }
     kept["picks"] = std::move(picks);
@@ -60,6 +63,7 @@ Json batch_summary(const std::vector<Json>& records, const Manifest& manifest) {
   Json s = summarize(records, {});
   s["seed"] = manifest.seed;
   s["condition"] = manifest.condition;
+  s["mode"] = manifest.mode;
   if (manifest.shard.count > 1)
     s["shard"] = Json{{"index", manifest.shard.index}, {"count", manifest.shard.count}, {"of_trials", manifest.trials}};
   return s;

@@ -27,6 +27,13 @@ std::optional<Condition> parse_condition(const std::string& text) {
   if (text == "detected+possible") return Condition::kDetectedPossible;
   throw InputError("--condition: expected known, detected or detected+possible, got '" + text + "'");
 }
+
+std::optional<ExecutionMode> parse_mode(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  if (text == "physical") return ExecutionMode::kPhysical;
+  if (text == "kinematic") return ExecutionMode::kKinematic;
+  throw InputError("--mode: expected physical or kinematic, got '" + text + "'");
+}
 #endif
 
 }  // namespace
@@ -105,9 +112,11 @@ int run_cli(int argc, char** argv) {
   run->add_option("--seed", run_cmd.seed, "master seed (default: the scene's)");
   run->add_option("--trial", run_cmd.trial, "trial index within the seed (default 0)");
   run->add_option("--condition", run_condition, "known | detected | detected+possible (default: the scene's)");
+  std::string run_mode;
+  run->add_option("--mode", run_mode, "physical | kinematic pick execution (default: the scene's execution.mode)");
 
   BatchCommand batch_cmd;
-  std::string batch_condition;
+  std::string batch_condition, batch_mode;
   auto* trials = cli.add_subcommand("trials", "Seeded Monte-Carlo batch with Wilson intervals; resumable");
   auto* gate =
       cli.add_subcommand("gate", "Run a batch; exit 1 when the lower Wilson bound of pick success is below --min-success");
@@ -117,6 +126,7 @@ int run_cli(int argc, char** argv) {
     sub->add_option("--seed", batch_cmd.seed, "master seed (default: the scene's)");
     sub->add_option("--jobs", batch_cmd.options.jobs, "parallel jobs")->check(CLI::Range(1, 256));
     sub->add_option("--condition", batch_condition, "known | detected | detected+possible (default: the scene's)");
+    sub->add_option("--mode", batch_mode, "physical | kinematic pick execution (default: the scene's execution.mode)");
     sub->add_option("--out", batch_cmd.options.out_dir, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)");
   }
   trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out (same settings)");
@@ -133,6 +143,8 @@ int run_cli(int argc, char** argv) {
   conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::Range(1, 1000000));
   conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
   conditions->add_option("--out", paper_cmd.out, "output folder");
+  std::string conditions_mode;
+  conditions->add_option("--mode", conditions_mode, "physical | kinematic pick execution (default: the scene's execution.mode)");
   auto* experiment =
       cli.add_subcommand("paper-experiment", "The paper's §8 experiment: three castings, object 3 hidden; checks the result");
   experiment->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-experiment.yaml)");
@@ -170,14 +182,19 @@ int run_cli(int argc, char** argv) {
     if (render->parsed()) return run_render_command(render_cmd);
     if (run->parsed()) {
       run_cmd.condition = parse_condition(run_condition);
+      run_cmd.mode = parse_mode(run_mode);
       return run_run_command(run_cmd);
     }
     if (sim20->parsed()) return run_paper_sim20_command(paper_cmd);
-    if (conditions->parsed()) return run_paper_conditions_command(paper_cmd);
+    if (conditions->parsed()) {
+      paper_cmd.mode = parse_mode(conditions_mode);
+      return run_paper_conditions_command(paper_cmd);
+    }
     if (experiment->parsed()) return run_paper_experiment_command(paper_cmd);
     if (trials->parsed() || gate->parsed()) {
       batch_cmd.options.condition = parse_condition(batch_condition);
       if (!shard_text.empty()) batch_cmd.options.shard = parse_shard(shard_text);
+      batch_cmd.options.mode = parse_mode(batch_mode);
       batch_cmd.gate = gate->parsed();
       if (batch_cmd.options.out_dir == "binpick-trials" && batch_cmd.gate) batch_cmd.options.out_dir = "binpick-gate";
       return run_batch_command(batch_cmd);

@@ -90,6 +90,7 @@ Json manifest_to_json(const Manifest& m) {
               {"scene_files", files},
               {"seed", m.seed},
               {"condition", m.condition},
+              {"mode", m.mode},
               {"trials", m.trials},
               {"shard", {{"index", m.shard.index}, {"count", m.shard.count}}},
               // The indices written out in full would be N/M numbers; they are first + j * step, j < count.
@@ -116,6 +117,8 @@ Manifest read_manifest(const std::filesystem::path& run_json) {
           SceneFile{f.at("role").get<std::string>(), f.at("path").get<std::string>(), f.at("sha256").get<std::string>()});
     m.seed = j.at("seed").get<std::uint64_t>();
     m.condition = j.at("condition").get<std::string>();
+    // Runs written before execution modes existed were kinematic.
+    m.mode = j.value("mode", std::string("kinematic"));
     m.trials = j.at("trials").get<long long>();
     m.shard.index = j.at("shard").at("index").get<int>();
     m.shard.count = j.at("shard").at("count").get<int>();
@@ -157,6 +160,7 @@ std::string manifest_difference(const Manifest& have, const Manifest& want, bool
   }
   if (have.seed != want.seed) return differ("seed", have.seed, want.seed);
   if (have.condition != want.condition) return differ("condition", have.condition, want.condition);
+  if (have.mode != want.mode) return differ("mode", have.mode, want.mode);
   if (have.trials != want.trials) return differ("trials", have.trials, want.trials);
   if (have.shard.count != want.shard.count) return differ("shard count", have.shard.count, want.shard.count);
   if (with_shard && have.shard.index != want.shard.index) return differ("shard", have.shard.index, want.shard.index);

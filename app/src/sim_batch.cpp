@@ -114,6 +114,7 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
   const auto jsonl_path = options.out_dir / "trials.jsonl";
   const auto timings_path = options.out_dir / "timings.jsonl";
   const Condition condition = options.condition.value_or(context.scene.planning.condition);
+  const ExecutionMode mode = options.mode.value_or(context.scene.execution.mode);
 
   Manifest manifest;
   manifest.scene = context.scene.source.empty() ? std::string("(embedded default)") : context.scene.source.string();
@@ -124,6 +125,7 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
   manifest.condition = to_string(condition);
   manifest.trials = options.trials;
   manifest.shard = options.shard;
+  manifest.mode = to_string(mode);
   const long long shard_trials = manifest.shard.size(manifest.trials);
 
   std::vector<Json> records, timings;
@@ -159,6 +161,7 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
   const auto start = std::chrono::steady_clock::now();
   TrialOptions trial_options;
   trial_options.condition = condition;
+  trial_options.mode = mode;
 
   auto write_ready = [&]() {  // under the mutex
     while (!ready.empty() && ready.begin()->first == written) {

@@ -70,9 +70,11 @@ int run_run_command(const RunCommand& command) {
   LineAppender picks(dir / "picks.jsonl", /*truncate=*/true);
   TrialOptions options;
   options.condition = command.condition;
+  options.mode = command.mode;
   options.image_dir = dir;
-  std::printf("binpick run: scene '%s', seed %llu, trial %llu\n", scene.name.c_str(), static_cast<unsigned long long>(seed),
-              static_cast<unsigned long long>(command.trial));
+  std::printf("binpick run: scene '%s', seed %llu, trial %llu, %s execution\n", scene.name.c_str(),
+              static_cast<unsigned long long>(seed), static_cast<unsigned long long>(command.trial),
+              to_string(command.mode.value_or(scene.execution.mode)));
   std::printf("  frame in bin  planes  votes  detected  possible  rejected  outcome\n");
   options.on_pick = [&](const Json& pick) {
     picks.append(pick.dump(-1, ' ', false, Json::error_handler_t::replace));
@@ -80,8 +82,27 @@ int run_run_command(const RunCommand& command) {
     std::string outcome = pick["outcome"].get<std::string>();
     if (pick.contains("hit")) outcome += " (" + pick["hit"].get<std::string>() + " " + pick["hit_part"].get<std::string>() + ")";
     if (pick.contains("shaken")) outcome += ", bin shaken";
-    if (pick.contains("target_actual") && pick["outcome"] == "success")
+    if (pick.contains("target_actual") && pick["outcome"] != "collision" && pick["target_actual"].get<int>() >= 0)
       outcome += " object " + std::to_string(pick["target_actual"].get<int>());
+    if (pick.contains("carried_hit")) {
+      outcome +=
+          " (struck " +
+          (pick["carried_hit"] == "bin" ? std::string("the bin") : "object " + std::to_string(pick["hit_object"].get<int>())) +
+          ")";
+    }
+    if (pick.contains("slip_phase")) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), " (%s, %.3f m up)", pick["slip_phase"].get<std::string>().c_str(),
+                    pick["slip_height"].get<double>());
+      outcome += buf;
+    }
+    if (pick.contains("entangled")) {
+      outcome += " (with";
+      for (const auto& id : pick["entangled"]) outcome += " " + std::to_string(id.get<int>());
+      outcome += ")";
+    }
+    if (pick.contains("disturbed") && !pick["disturbed"].empty())
+      outcome += ", " + std::to_string(pick["disturbed"].size()) + " disturbed";
     std::printf("  %4d  %6d  %6d  %5lld  %8d  %8d  %8zu  %s\n", pick["attempt"].get<int>() + 1, pick["in_bin"].get<int>(),
                 r["planes"].get<int>(), r["votes"].get<long long>(), r["detected"].get<int>(), r["possible"].get<int>(),
                 pick["rejected"].size(), outcome.c_str());

@@ -138,8 +138,9 @@ int run_paper_conditions_command(const PaperCommand& command) {
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
   std::ostringstream md;
+  const ExecutionMode mode = command.mode.value_or(scene.execution.mode);
   md << command.trials << " trials per condition on '" << scene.name << "' (" << scene.object_count() << " objects, seed "
-     << scene.seed << "); Wilson 95 % intervals.\n\n"
+     << scene.seed << ", " << to_string(mode) << " execution); Wilson 95 % intervals.\n\n"
      << "| condition | picks | pick success | collisions per pick | collisions with undetected objects per pick | bin clearance "
         "|\n"
      << "|---|---|---|---|---|---|\n";
@@ -149,6 +150,7 @@ int run_paper_conditions_command(const PaperCommand& command) {
     options.jobs = command.jobs;
     options.seed = scene.seed;
     options.condition = c;
+    options.mode = mode;
     options.out_dir = dir / (std::string("trials-") + to_string(c));
     const Json s = run_batch(context, options).summary;
     auto iv = [](const Json& i) {
@@ -162,6 +164,7 @@ int run_paper_conditions_command(const PaperCommand& command) {
     // One scene's environment boxes per condition (white detected, gray possible, green known).
     TrialOptions one;
     one.condition = c;
+    one.mode = mode;
     one.image_dir = dir / (std::string("images-") + to_string(c));
     std::filesystem::create_directories(one.image_dir);
     (void)run_trial(context, scene.seed, 0, one);

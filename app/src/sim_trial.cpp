@@ -71,6 +71,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   if (options.condition) planning_params.condition = *options.condition;
   const Condition condition = planning_params.condition;
   const planning::RobotModel* robot = planning_params.arm && context.robot ? &*context.robot : nullptr;
+  ExecutionParams execution = scene.execution;
+  if (options.mode) execution.mode = *options.mode;
 
   Rng drop_rng = make_rng(seed, trial, "drop");
   Rng sensor_rng = make_rng(seed, trial, "sensor");
@@ -81,6 +83,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["trial"] = trial;
   record["seed"] = seed;
   record["condition"] = to_string(condition);
+  record["mode"] = to_string(execution.mode);
   timings["trial"] = trial;
 
   auto t0 = std::chrono::steady_clock::now();
@@ -99,7 +102,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   Json pick_timings = Json::array();
   int attempts = 0, successes = 0, consecutive_failures = 0, shakes = 0;
   Json hits = {{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
-  int grasp_misses = 0;
+  Json carried_hits = {{"bin", 0}, {"object", 0}};
+  int grasp_misses = 0, carried_out_extra = 0;
   std::string stop;
   // Where picks failed (the robot feels a collision or an empty grasp): a detection at the same
   // pose next time is the same mistake, so it is not tried again while the pile has not changed it.
@@ -213,7 +217,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
 
     // --- execution in physics, judged against ground truth
     ts = std::chrono::steady_clock::now();
-    const sim::PickOutcome outcome = world.execute_pick(plan, planning_params.gripper);
+    const sim::PickOutcome outcome = world.execute_pick(plan, planning_params.gripper, execution);
     t["execute_ms"] = ms_since(ts);
     ++attempts;
     const auto state_of = [&truth](int id) -> const sim::ObjectState* {
@@ -224,6 +228,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     pick["target_actual"] = outcome.grasped;
     if (const auto* s = state_of(outcome.grasped)) pick["target_actual_pose"] = pose_json(s->X_WO);
     std::string hit = "none";
+    pick["outcome"] = sim::to_string(outcome.kind);
     if (outcome.kind == sim::PickOutcome::kCollision) {
       if (outcome.hit_bin) {
         hit = "bin";
@@ -231,19 +236,36 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
         hit = classify_hit(context.models[s->model], s->X_WO, env);
       }
       hits[hit] = hits[hit].get<int>() + 1;
-      pick["outcome"] = "collision";
       pick["hit"] = hit;
       pick["hit_object"] = outcome.hit_object;
       pick["hit_part"] = outcome.hit_part;
       pick["hit_at"] = std::round(outcome.at_fraction * 1000) / 1000;
     } else if (outcome.kind == sim::PickOutcome::kGraspMiss) {
       ++grasp_misses;
-      pick["outcome"] = "grasp-miss";
-    } else if (outcome.kind == sim::PickOutcome::kSuccess) {
-      pick["outcome"] = "success";
-    } else {
-      pick["outcome"] = "not-executed";
     }
+    if (execution.mode == ExecutionMode::kPhysical) {
+      // What physics made of the pick: where the fingers stopped, what the held part did.
+      if (outcome.kind == sim::PickOutcome::kGraspMiss) {
+        pick["fingers"] = Json::array({outcome.finger_touch[0], outcome.finger_touch[1]});
+        pick["closed_opening"] = std::round(outcome.closed_opening * 1e5) / 1e5;
+      }
+      if (outcome.kind == sim::PickOutcome::kCarriedCollision) {
+        const std::string what = outcome.hit_bin ? "bin" : "object";
+        carried_hits[what] = carried_hits[what].get<int>() + 1;
+        pick["carried_hit"] = what;
+        pick["hit_object"] = outcome.hit_object;
+        pick["hit_at"] = std::round(outcome.at_fraction * 1000) / 1000;
+        pick["carried_force"] = std::round(outcome.carried_force * 10) / 10;
+      }
+      if (outcome.kind == sim::PickOutcome::kSlipped) {
+        pick["slip_phase"] = outcome.slip_phase;
+        pick["slip_height"] = std::round(outcome.slip_height * 1e4) / 1e4;
+      }
+      if (!outcome.entangled.empty()) pick["entangled"] = outcome.entangled;
+      pick["carried_out"] = outcome.carried_out;
+      for (int id : outcome.carried_out) carried_out_extra += id != outcome.grasped ? 1 : 0;
+    }
+    pick["disturbed"] = outcome.disturbed;
     if (outcome.kind == sim::PickOutcome::kSuccess) {
       ++successes;
       consecutive_failures = 0;
@@ -258,6 +280,10 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["attempts"] = attempts;
   record["successes"] = successes;
   record["grasp_misses"] = grasp_misses;
+  if (execution.mode == ExecutionMode::kPhysical) {
+    record["carried_collisions"] = carried_hits;
+    record["carried_out_with_others"] = carried_out_extra;
+  }
   record["shakes"] = shakes;
   record["collisions"] = hits;
   record["picked"] = successes;

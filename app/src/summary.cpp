@@ -15,7 +15,8 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
   long long trials = 0, errors = 0, attempts = 0, successes = 0, cleared = 0, objects = 0, picked = 0, grasp_misses = 0,
             shakes = 0;
   std::map<std::string, long long> hits{{"undetected", 0}, {"possible-only", 0}, {"detected", 0}, {"bin", 0}};
-  std::map<std::string, long long> outcomes, stops;
+  std::map<std::string, long long> outcomes, stops, carried{{"bin", 0}, {"object", 0}};
+  long long executed = 0, disturbing = 0, disturbed_parts = 0;
   for (const auto& r : records) {
     ++trials;
     if (r.value("status", "") != "ok") {
@@ -30,7 +31,18 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
     picked += r["picked"].get<long long>();
     if (r["cleared"].get<bool>()) ++cleared;
     for (auto& [k, v] : r["collisions"].items()) hits[k] += v.get<long long>();
-    for (const auto& p : r["picks"]) ++outcomes[p["outcome"].get<std::string>()];
+    for (const auto& p : r["picks"]) {
+      ++outcomes[p["outcome"].get<std::string>()];
+      if (!p.contains("disturbed")) continue;
+      // The ids (a trial record) or their count (summary_record()).
+      const Json& d = p["disturbed"];
+      const long long n = d.is_array() ? static_cast<long long>(d.size()) : d.get<long long>();
+      ++executed;
+      disturbing += n > 0 ? 1 : 0;
+      disturbed_parts += n;
+    }
+    if (r.contains("carried_collisions"))
+      for (auto& [k, v] : r["carried_collisions"].items()) carried[k] += v.get<long long>();
     ++stops[r["stop"].get<std::string>()];
   }
   const long long ok = trials - errors;
@@ -57,6 +69,19 @@ Json summarize(const std::vector<Json>& records, const std::vector<Json>& timing
   s["picked"] = picked;
   s["shakes"] = shakes;
   s["outcomes"] = Json(outcomes);
+  // Every way a pick attempt fails, as a rate per attempt with its Wilson interval.
+  Json failure_modes;
+  for (const char* kind : {"collision", "grasp-miss", "slipped", "entangled", "carried-collision", "below-rim"}) {
+    const long long n = outcomes.count(kind) ? outcomes.at(kind) : 0;
+    Json m = interval_json(wilson_interval(n, attempts));
+    m["count"] = n;
+    failure_modes[kind] = m;
+  }
+  s["failure_modes"] = failure_modes;
+  s["carried_collisions"] = Json(carried);
+  Json disturbance = interval_json(wilson_interval(disturbing, executed));
+  disturbance["parts_per_pick"] = executed > 0 ? static_cast<double>(disturbed_parts) / static_cast<double>(executed) : 0.0;
+  s["picks_disturbing_the_pile"] = disturbance;
   s["stops"] = Json(stops);
   if (!timings.empty()) s["median_ms"] = summarize_timings(timings);
   return s;
@@ -88,7 +113,9 @@ std::string format_summary(const Json& s) {
   std::snprintf(line, sizeof(line), "trials %lld (%lld failed), pick attempts %lld, successes %lld\n",
                 s["trials"].get<long long>(), s["failed_trials"].get<long long>(), s["attempts"].get<long long>(),
                 s["successes"].get<long long>());
-  os << line << "  measure                      value    Wilson 95 %\n";
+  os << line;
+  if (s.contains("mode")) os << "  " << s["mode"].get<std::string>() << " pick execution\n";
+  os << "  measure                      value    Wilson 95 %\n";
   rate("pick success", s["pick_success"], "");
   rate("bin clearance", s["bin_clearance"], "(trials with every object picked)");
   rate("collision rate", s["collision_rate"], "(per pick)");
@@ -97,6 +124,25 @@ std::string format_summary(const Json& s) {
                 s["picked"].get<long long>(), s["objects"].get<long long>(), 100 * s["objects_picked_fraction"].get<double>(),
                 s["shakes"].get<long long>());
   os << line;
+  os << "  failure modes per pick:\n";
+  for (auto& [k, v] : s["failure_modes"].items()) {
+    if (v["count"].get<long long>() == 0 && k != "collision" && k != "grasp-miss") continue;
+    std::snprintf(line, sizeof(line), "    %-24s %6.1f %%   [%5.1f, %5.1f] (%lld)\n", k.c_str(), 100 * v["rate"].get<double>(),
+                  100 * v["low"].get<double>(), 100 * v["high"].get<double>(), v["count"].get<long long>());
+    os << line;
+  }
+  if (s["failure_modes"]["carried-collision"]["count"].get<long long>() > 0) {
+    std::snprintf(line, sizeof(line), "    (carried part struck the bin %lld times, a part %lld times)\n",
+                  s["carried_collisions"]["bin"].get<long long>(), s["carried_collisions"]["object"].get<long long>());
+    os << line;
+  }
+  {
+    const Json& d = s["picks_disturbing_the_pile"];
+    std::snprintf(line, sizeof(line), "  %-26s %6.1f %%   [%5.1f, %5.1f] (%.2f parts moved > 5 mm or turned > 5 deg per pick)\n",
+                  "picks disturbing the pile", 100 * d["rate"].get<double>(), 100 * d["low"].get<double>(),
+                  100 * d["high"].get<double>(), d["parts_per_pick"].get<double>());
+    os << line;
+  }
   os << "  collisions per pick:";
   for (auto& [k, v] : s["collisions_per_pick"].items()) {
     std::snprintf(line, sizeof(line), "  %s %.3f", k.c_str(), v.get<double>());

@@ -153,24 +153,26 @@ void BM_PaperSimLayout(benchmark::State& state) {
 }
 BENCHMARK(BM_PaperSimLayout)->Iterations(4)->Unit(benchmark::kMillisecond);
 
-/// Top-down pick of the highest object at its true grasp (ground truth, as the `known` condition).
+/// Top-down pick at the true grasp (ground truth, as the `known` condition) of the highest object
+/// whose grasp axis is within 20° of level (one a top-down gripper can hold); null plan when none.
 PickPlan plan_for(const sim::World& world, const GripperModel& gripper) {
   const auto gt = world.ground_truth();
+  const GraspPoint& g = world.models()[0].grasps[0];
   const sim::ObjectState* top = nullptr;
   for (const auto& s : gt) {
-    if (s.in_bin && (top == nullptr || s.X_WO.translation().z() > top->X_WO.translation().z())) top = &s;
+    if (!s.in_bin || std::abs((s.X_WO.linear() * g.jaw_axis_O()).z()) > 0.34) continue;
+    if (top == nullptr || s.X_WO.translation().z() > top->X_WO.translation().z()) top = &s;
   }
-  const GraspPoint& g = world.models()[0].grasps[0];
+  PickPlan plan;
+  if (top == nullptr) return plan;
   const Eigen::Vector3d c = top->X_WO * g.center_O();
   Eigen::Vector3d jaw = top->X_WO.linear() * g.jaw_axis_O();
   jaw.z() = 0;
-  if (jaw.norm() < 1e-6) jaw = Eigen::Vector3d::UnitY();
   jaw.normalize();
   Pose X = Pose::Identity();
   X.linear().col(2) = -Eigen::Vector3d::UnitZ();
   X.linear().col(1) = jaw;
   X.linear().col(0) = jaw.cross(-Eigen::Vector3d::UnitZ());
-  PickPlan plan;
   plan.found = true;
   plan.jaw_opening = std::min(gripper.max_opening, g.jaw_opening);
   for (int k = 125; k >= 0; --k) {
@@ -185,30 +187,58 @@ PickPlan plan_for(const sim::World& world, const GripperModel& gripper) {
   return plan;
 }
 
+/// One pick execution in a settled heap of 20 castings (models/casting) on one core: sweep, then
+/// close, lift, release and resettle (physical, range(0) = 1) or capture, removal and resettle
+/// (kinematic, 0). Each iteration drops a new heap (not timed); the figure of merit is the median
+/// thread CPU time per pick (`median_ms`), with the outcome fractions.
 void BM_PickExecution(benchmark::State& state) {
   spdlog::set_level(spdlog::level::err);
-  const Scene scene = sim_test::make_scene(20);
-  const ObjectModel casting = sim_test::make_casting_model();
+  const std::filesystem::path file = std::filesystem::path(BINPICK_SOURCE_DIR) / "models/casting/casting.yaml";
+  ObjectModel casting;
+  try {
+    casting = load_model(file);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
+  Scene scene = sim_test::make_scene(20);
+  scene.bin.inner_size = {0.50, 0.40, 0.20};  // the default scene's bin
+  const auto physics = sim::compile_physics(scene, {casting});
+  ExecutionParams params;
+  params.mode = state.range(0) == 1 ? ExecutionMode::kPhysical : ExecutionMode::kKinematic;
   const GripperModel gripper;
-  double successes = 0, collisions = 0, resettle_steps = 0;
+  const auto now = [] {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+  };
+  std::vector<double> ms;
+  double successes = 0, collisions = 0, resettle_steps = 0, picks = 0;
+  std::uint64_t trial = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    sim::World world(scene, {casting});
-    Rng rng = make_rng(2, 0, "drop");
+    sim::World world(scene, physics);
+    Rng rng = make_rng(2, trial++, "drop");
     world.populate(rng);
     const PickPlan plan = plan_for(world, gripper);
     state.ResumeTiming();
-    const sim::PickOutcome out = world.execute_pick(plan, gripper);
+    if (!plan.found) continue;
+    const double t0 = now();
+    const sim::PickOutcome out = world.execute_pick(plan, gripper, params);
+    ms.push_back(now() - t0);
+    ++picks;
     successes += out.kind == sim::PickOutcome::kSuccess ? 1 : 0;
     collisions += out.kind == sim::PickOutcome::kCollision ? 1 : 0;
     resettle_steps += out.resettle.steps;
   }
-  const double iters = static_cast<double>(state.iterations());
-  state.counters["success_frac"] = successes / iters;
-  state.counters["collision_frac"] = collisions / iters;
-  state.counters["resettle_steps"] = resettle_steps / iters;
+  std::sort(ms.begin(), ms.end());
+  state.counters["median_ms"] = ms.empty() ? 0.0 : ms[ms.size() / 2];
+  state.counters["picks"] = picks;
+  state.counters["success_frac"] = successes / std::max(1.0, picks);
+  state.counters["collision_frac"] = collisions / std::max(1.0, picks);
+  state.counters["resettle_steps"] = resettle_steps / std::max(1.0, picks);
 }
-BENCHMARK(BM_PickExecution)->Iterations(3)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PickExecution)->Arg(0)->Arg(1)->Iterations(15)->Unit(benchmark::kMillisecond);
 
 /// The physics of bin-clearing trials on the default scene (scenes/default.yaml: 20 project
 /// castings, 1 m/s shakes): drop, then alternately a shake and a successful pick (the highest

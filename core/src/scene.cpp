@@ -16,6 +16,8 @@ const char* to_string(Condition condition) {
   return "?";
 }
 
+const char* to_string(ExecutionMode mode) { return mode == ExecutionMode::kPhysical ? "physical" : "kinematic"; }
+
 const char* to_string(BoxKind kind) {
   switch (kind) {
     case BoxKind::kReliable:

@@ -149,8 +149,9 @@ Pose parse_pose(const Parser& p, const YAML::Node& n, const std::string& path) {
 }
 
 // A gripper's keys: under planning.gripper in a scene, at the top level of a gripper file.
-const std::vector<const char*> kGripperKeys = {"palm_half_extents", "finger_half_extents", "max_opening",  "finger_reach",
-                                               "capture_along_jaw", "capture_across_jaw",  "capture_angle"};
+const std::vector<const char*> kGripperKeys = {"palm_half_extents", "finger_half_extents", "max_opening",   "finger_reach",
+                                               "capture_along_jaw", "capture_across_jaw",  "capture_angle", "grip_force",
+                                               "finger_friction",   "closing_speed"};
 
 void parse_gripper(const Parser& p, const YAML::Node& g, const std::string& gp, GripperModel& gr) {
   gr.palm_half_extents = p.vec3(g, gp, "palm_half_extents", gr.palm_half_extents, 1e-4, 1.0);
@@ -160,6 +161,9 @@ void parse_gripper(const Parser& p, const YAML::Node& g, const std::string& gp, 
   gr.capture_along_jaw = p.number(g, gp, "capture_along_jaw", gr.capture_along_jaw, 0.0, 0.5);
   gr.capture_across_jaw = p.number(g, gp, "capture_across_jaw", gr.capture_across_jaw, 0.0, 0.5);
   gr.capture_angle = p.number(g, gp, "capture_angle", gr.capture_angle, 0.0, M_PI);
+  gr.grip_force = p.number(g, gp, "grip_force", gr.grip_force, 1e-3, 1e5);
+  gr.finger_friction = p.number(g, gp, "finger_friction", gr.finger_friction, 0.0, 10.0);
+  gr.closing_speed = p.number(g, gp, "closing_speed", gr.closing_speed, 1e-3, 10.0);
 }
 
 void parse_sensor(const Parser& p, const YAML::Node& n, SensorParams& s) {
@@ -331,6 +335,14 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   pl.approach_rotation_step = p.number(n, path, "approach_rotation_step", pl.approach_rotation_step, 0.0, M_PI / 4);
 }
 
+void parse_execution(const Parser& p, const YAML::Node& n, ExecutionParams& e) {
+  const std::string path = "execution";
+  p.check_keys(n, path, {"mode", "lift_speed", "lift_acceleration"});
+  e.mode = p.choice(n, path, "mode", e.mode, {{"physical", ExecutionMode::kPhysical}, {"kinematic", ExecutionMode::kKinematic}});
+  e.lift_speed = p.number(n, path, "lift_speed", e.lift_speed, 1e-3, 10.0);
+  e.lift_acceleration = p.number(n, path, "lift_acceleration", e.lift_acceleration, 1e-2, 100.0);
+}
+
 void parse_drop(const Parser& p, const YAML::Node& n, const Scene& scene, DropParams& d) {
   const std::string path = "drop";
   p.check_keys(n, path,
@@ -382,7 +394,8 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
   }
   if (!root.IsMap())
     throw InputError(source.string() + ": expected a YAML mapping at the top level (name, seed, bin, objects, ...)");
-  p.check_keys(root, "", {"name", "seed", "bin", "objects", "camera", "sensor", "drop", "recognition", "planning", "loop"});
+  p.check_keys(root, "",
+               {"name", "seed", "bin", "objects", "camera", "sensor", "drop", "recognition", "planning", "execution", "loop"});
   Scene scene;
   scene.source = source;
   scene.name = p.text(root, "", "name", source.stem().string());
@@ -441,6 +454,7 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
   if (root["drop"].IsDefined()) parse_drop(p, root["drop"], scene, scene.drop);
   if (root["recognition"].IsDefined()) parse_recognition(p, root["recognition"], scene.recognition);
   if (root["planning"].IsDefined()) parse_planning(p, root["planning"], scene.planning);
+  if (root["execution"].IsDefined()) parse_execution(p, root["execution"], scene.execution);
   if (root["loop"].IsDefined()) {
     const YAML::Node l = root["loop"];
     p.check_keys(l, "loop", {"max_attempts", "max_consecutive_failures", "max_shakes", "shake_speed"});

@@ -25,6 +25,14 @@ const char* to_string(PickOutcome::Kind kind) {
       return "collision";
     case PickOutcome::kGraspMiss:
       return "grasp-miss";
+    case PickOutcome::kSlipped:
+      return "slipped";
+    case PickOutcome::kEntangled:
+      return "entangled";
+    case PickOutcome::kCarriedCollision:
+      return "carried-collision";
+    case PickOutcome::kBelowRim:
+      return "below-rim";
     case PickOutcome::kNotExecuted:
       return "not-executed";
   }
@@ -481,6 +489,20 @@ std::vector<int> World::Impl::dependents(std::vector<int> seeds) const {
     if (dependent[i]) out.push_back(static_cast<int>(i));
   }
   return out;
+}
+
+std::vector<std::pair<int, int>> World::Impl::resting_pairs() const {
+  std::vector<std::pair<int, int>> rests;
+  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
+    const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
+    const btCollisionObject* a = manifold.getBody0();
+    const btCollisionObject* b = manifold.getBody1();
+    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
+    const int dir = support_direction(manifold);
+    if (dir > 0) rests.emplace_back(a->getUserIndex(), b->getUserIndex());
+    if (dir < 0) rests.emplace_back(b->getUserIndex(), a->getUserIndex());
+  }
+  return rests;
 }
 
 bool World::Impl::all_inactive() const {

@@ -94,6 +94,8 @@ struct World::Impl {
   /// Bodies a removal can move: `seeds` and, repeatedly, every body touching one of them that it
   /// does not simply rest on (resting on it or leaning on it). Sorted ids.
   [[nodiscard]] std::vector<int> dependents(std::vector<int> seeds) const;
+  /// (upper, lower) pairs of objects in contact (within 0.5 mm), upper resting on lower.
+  [[nodiscard]] std::vector<std::pair<int, int>> resting_pairs() const;
   /// No body can move without an outside cause: each is frozen or asleep in Bullet.
   [[nodiscard]] bool all_inactive() const;
   SettleReport settle();

@@ -10,19 +10,10 @@ namespace {
 
 using sim_test::make_box_model;
 using sim_test::top_down_gripper;
+using sim_test::top_down_plan;
 
-/// A straight top-down plan onto p_W: approach from 25 cm above, lift 25 cm (waypoints every 5 cm
-/// so execution's own sub-sampling is exercised).
-PickPlan top_down_plan(const Eigen::Vector3d& p_W, double opening) {
-  PickPlan plan;
-  plan.found = true;
-  plan.target = 0;
-  plan.jaw_opening = opening;
-  plan.X_WG_grasp = top_down_gripper(p_W);
-  for (int k = 5; k >= 0; --k) plan.approach.push_back(Waypoint{top_down_gripper(p_W + Eigen::Vector3d(0, 0, 0.05 * k)), {}, {}});
-  for (int k = 1; k <= 5; ++k) plan.lift.push_back(Waypoint{top_down_gripper(p_W + Eigen::Vector3d(0, 0, 0.05 * k)), {}, {}});
-  return plan;
-}
+/// These tests check the kinematic verdict (physical execution: physical_pick_test.cpp).
+const ExecutionParams kinematic{.mode = ExecutionMode::kKinematic};
 
 class PickExecution : public ::testing::Test {
  protected:
@@ -39,7 +30,7 @@ class PickExecution : public ::testing::Test {
 TEST_F(PickExecution, ClearPathPicksTheTarget) {
   const int far = world->add_object(0, pose_from_xyz_rpy({0.12, 0.08, 0.0155}, {0, 0, 0}));
   ASSERT_TRUE(world->settle().settled);
-  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.06), gripper);
+  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.06), gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kSuccess) << out.detail;
   EXPECT_EQ(out.grasped, target);
   EXPECT_EQ(out.hit_object, -1);
@@ -55,7 +46,7 @@ TEST_F(PickExecution, FingerHitsTheNeighbourBesideTheTarget) {
   ASSERT_TRUE(world->settle().settled);
   const Eigen::Vector3d before = centre(neighbour);
   const double start = centre(target).z() + 0.25;
-  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.06), gripper);
+  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.06), gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kCollision) << out.detail;
   EXPECT_EQ(out.hit_object, neighbour);
   EXPECT_FALSE(out.hit_bin);
@@ -76,7 +67,7 @@ TEST_F(PickExecution, NarrowOpeningLandsTheFingersOnTheIntendedObject) {
   // Jaws narrower than the part: it cannot be captured, so the fingers landing on it are a
   // collision with it (it is not the object being grasped).
   ASSERT_TRUE(world->settle().settled);
-  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.035), gripper);
+  const PickOutcome out = world->execute_pick(top_down_plan(centre(target), 0.035), gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kCollision) << out.detail;
   EXPECT_EQ(out.hit_object, target);
   EXPECT_EQ(out.hit_part, "finger");
@@ -86,19 +77,21 @@ TEST_F(PickExecution, NarrowOpeningLandsTheFingersOnTheIntendedObject) {
 TEST_F(PickExecution, GraspPoseOutsideToleranceIsAGraspMiss) {
   ASSERT_TRUE(world->settle().settled);
   // 15 mm off along the jaw axis: the -y finger clears the part (opening 80 mm), capture fails.
-  const PickOutcome out = world->execute_pick(top_down_plan(centre(target) + Eigen::Vector3d(0, 0.015, 0), 0.08), gripper);
+  const PickOutcome out =
+      world->execute_pick(top_down_plan(centre(target) + Eigen::Vector3d(0, 0.015, 0), 0.08), gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kGraspMiss) << out.detail;
   EXPECT_EQ(out.grasped, -1);
   EXPECT_NE(out.detail.find("nearest object 0"), std::string::npos) << out.detail;
   // 8 mm off: within the 10 mm tolerance.
-  const PickOutcome ok = world->execute_pick(top_down_plan(centre(target) + Eigen::Vector3d(0, 0.008, 0), 0.08), gripper);
+  const PickOutcome ok =
+      world->execute_pick(top_down_plan(centre(target) + Eigen::Vector3d(0, 0.008, 0), 0.08), gripper, kinematic);
   EXPECT_EQ(ok.kind, PickOutcome::kSuccess) << ok.detail;
 }
 
 TEST_F(PickExecution, DescentIntoTheWallHitsTheBin) {
   ASSERT_TRUE(world->settle().settled);
   // Over the +x wall (inner face at x = 0.2): the palm (±40 mm in x) comes down on the wall top.
-  const PickOutcome out = world->execute_pick(top_down_plan({0.2, 0.0, 0.05}, 0.06), gripper);
+  const PickOutcome out = world->execute_pick(top_down_plan({0.2, 0.0, 0.05}, 0.06), gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kCollision) << out.detail;
   EXPECT_TRUE(out.hit_bin);
   EXPECT_EQ(out.hit_object, -1);
@@ -115,7 +108,7 @@ TEST_F(PickExecution, ArmBoxesAreSweptToo) {
   link.X_AB.translation() = centre(neighbour) + Eigen::Vector3d(0, 0, 0.03);
   for (auto& w : plan.approach) w.arm_boxes_W = {OrientedBox{pose_from_xyz_rpy({0.1, -0.06, 0.3}, {0, 0, 0}), link.half_extents}};
   plan.approach.back().arm_boxes_W = {link};
-  const PickOutcome out = world->execute_pick(plan, gripper);
+  const PickOutcome out = world->execute_pick(plan, gripper, kinematic);
   EXPECT_EQ(out.kind, PickOutcome::kCollision) << out.detail;
   EXPECT_EQ(out.hit_object, neighbour);
   EXPECT_EQ(out.hit_part, "link_0");
@@ -123,11 +116,11 @@ TEST_F(PickExecution, ArmBoxesAreSweptToo) {
 
 TEST_F(PickExecution, NoPlanIsNotExecutedAndBadPlansAreRejected) {
   PickPlan none;
-  EXPECT_EQ(world->execute_pick(none, gripper).kind, PickOutcome::kNotExecuted);
+  EXPECT_EQ(world->execute_pick(none, gripper, kinematic).kind, PickOutcome::kNotExecuted);
   PickPlan bad = top_down_plan({0, 0, 0.02}, 0.06);
   bad.approach[2].X_WG.translation().x() = std::nan("");
-  EXPECT_THROW(world->execute_pick(bad, gripper), InputError);
-  EXPECT_THROW(world->execute_pick(top_down_plan({0, 0, 0.02}, 0.5), gripper), InputError);
+  EXPECT_THROW(world->execute_pick(bad, gripper, kinematic), InputError);
+  EXPECT_THROW(world->execute_pick(top_down_plan({0, 0, 0.02}, 0.5), gripper, kinematic), InputError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include "binpick/core/mesh.hpp"
 #include "binpick/core/object_model.hpp"
+#include "binpick/core/pick_plan.hpp"
 #include "binpick/core/scene.hpp"
 
 #include <Eigen/Geometry>
@@ -142,6 +143,103 @@ inline Pose top_down_gripper(const Eigen::Vector3d& p_W) {
   X.linear().col(2) = Eigen::Vector3d(0, 0, -1);
   X.translation() = p_W;
   return X;
+}
+
+/// A straight top-down plan onto p_W: approach from 25 cm above, lift `lift` (waypoints every
+/// 5 cm, so execution's own sub-sampling is exercised).
+inline PickPlan top_down_plan(const Eigen::Vector3d& p_W, double opening, double lift = 0.25) {
+  PickPlan plan;
+  plan.found = true;
+  plan.target = 0;
+  plan.jaw_opening = opening;
+  plan.X_WG_grasp = top_down_gripper(p_W);
+  for (int k = 5; k >= 0; --k) plan.approach.push_back(Waypoint{top_down_gripper(p_W + Eigen::Vector3d(0, 0, 0.05 * k)), {}, {}});
+  const int n = static_cast<int>(std::ceil(lift / 0.05 - 1e-9));
+  for (int k = 1; k <= n; ++k) plan.lift.push_back(Waypoint{top_down_gripper(p_W + Eigen::Vector3d(0, 0, lift * k / n)), {}, {}});
+  return plan;
+}
+
+/// A top-down plan (as top_down_plan, the jaw along the grasp axis levelled) at the true grasp of
+/// the highest object whose first grasp axis lies within 20° of level, from a world's ground truth
+/// (`truth`: its ground_truth()); plan.found is false when there is none.
+inline PickPlan level_grasp_plan(const std::vector<binpick::ObjectModel>& models, const std::vector<Pose>& X_WO_in_bin,
+                                 const std::vector<int>& model_of, double lift = 0.25) {
+  int best = -1;
+  for (std::size_t i = 0; i < X_WO_in_bin.size(); ++i) {
+    const ObjectModel& m = models[static_cast<std::size_t>(model_of[i])];
+    if (m.grasps.empty() || std::abs((X_WO_in_bin[i].linear() * m.grasps[0].jaw_axis_O()).z()) > 0.34) continue;
+    if (best < 0 || X_WO_in_bin[i].translation().z() > X_WO_in_bin[static_cast<std::size_t>(best)].translation().z())
+      best = static_cast<int>(i);
+  }
+  PickPlan plan;
+  if (best < 0) return plan;
+  const Pose& X_WO = X_WO_in_bin[static_cast<std::size_t>(best)];
+  const GraspPoint& g = models[static_cast<std::size_t>(model_of[static_cast<std::size_t>(best)])].grasps[0];
+  Eigen::Vector3d jaw = X_WO.linear() * g.jaw_axis_O();
+  jaw.z() = 0;
+  jaw.normalize();
+  plan = top_down_plan(X_WO * g.center_O(), g.jaw_opening, lift);
+  const auto aim = [&](Waypoint& wp) {
+    wp.X_WG.linear().col(1) = jaw;
+    wp.X_WG.linear().col(0) = jaw.cross(Eigen::Vector3d(0, 0, -1));
+  };
+  for (auto& wp : plan.approach) aim(wp);
+  for (auto& wp : plan.lift) aim(wp);
+  plan.X_WG_grasp = plan.approach.back().X_WG;
+  return plan;
+}
+
+/// A model made of axis-aligned boxes (given by their min and max corners, disjoint, so the
+/// appended mesh is a closed solid), each its own convex part.
+inline ObjectModel make_boxes_model(const std::string& name,
+                                    const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>& boxes, double mass) {
+  ObjectModel m;
+  m.name = name;
+  m.mass = mass;
+  Aabb all;
+  for (const auto& [lo, hi] : boxes) {
+    const TriangleMesh box = translated(make_box_mesh(0.5 * (hi - lo)), 0.5 * (lo + hi));
+    m.convex_parts.push_back(box);
+    m.mesh.append(box);
+    all.extend(lo);
+    all.extend(hi);
+  }
+  m.boundary_box.X_AB.translation() = all.center();
+  m.boundary_box.half_extents = 0.5 * all.size();
+  m.symmetries = {Eigen::Matrix3d::Identity()};
+  m.diameter = all.size().norm();
+  return m;
+}
+
+/// Two cast frames that hook into each other (layout: both at the world origin, on the floor).
+/// The frame (index 0) lies flat on four feet: bars 10 mm square around a 60 x 40 mm window, 15 mm
+/// above the floor. The hook (index 1) stands in the xz plane through that window: two uprights
+/// and a top bar (its grasp, jaw across y) on a 100 mm foot bar lying under the frame's short
+/// bars, so lifting the hook lifts the frame after 5 mm.
+inline std::vector<ObjectModel> make_hooked_frames() {
+  using V = Eigen::Vector3d;
+  ObjectModel frame = make_boxes_model("test_frame",
+                                       {{V(-0.04, -0.03, 0.015), V(0.04, -0.02, 0.025)},
+                                        {V(-0.04, 0.02, 0.015), V(0.04, 0.03, 0.025)},
+                                        {V(-0.04, -0.02, 0.015), V(-0.03, 0.02, 0.025)},
+                                        {V(0.03, -0.02, 0.015), V(0.04, 0.02, 0.025)},
+                                        {V(-0.04, -0.03, 0.0), V(-0.03, -0.02, 0.015)},
+                                        {V(0.03, -0.03, 0.0), V(0.04, -0.02, 0.015)},
+                                        {V(-0.04, 0.02, 0.0), V(-0.03, 0.03, 0.015)},
+                                        {V(0.03, 0.02, 0.0), V(0.04, 0.03, 0.015)}},
+                                       0.15);
+  ObjectModel hook = make_boxes_model("test_hook",
+                                      {{V(-0.05, -0.015, 0.0), V(0.05, 0.015, 0.01)},
+                                       {V(-0.025, -0.005, 0.01), V(-0.015, 0.005, 0.07)},
+                                       {V(0.015, -0.005, 0.01), V(0.025, 0.005, 0.07)},
+                                       {V(-0.025, -0.005, 0.07), V(0.025, 0.005, 0.08)}},
+                                      0.15);
+  GraspPoint g;
+  g.contact_a_O = {0, -0.005, 0.075};
+  g.contact_b_O = {0, 0.005, 0.075};
+  g.jaw_opening = 0.03;
+  hook.grasps = {g};
+  return {frame, hook};
 }
 
 }  // namespace binpick::sim_test

@@ -25,6 +25,7 @@ struct BatchOptions {
   std::uint64_t seed = 1;
   int jobs = 1;
   std::optional<Condition> condition;
+  std::optional<ExecutionMode> mode;
   std::filesystem::path out_dir = "binpick-trials";
   bool resume = false;
   Shard shard;
@@ -41,8 +42,9 @@ struct BatchResult {
 };
 
 /// Aggregates trial records (and optional timing records) into the summary: pick success rate
-/// and bin clearance with Wilson 95 % intervals, collisions per pick by what was hit, failure
-/// modes, median time per stage (only with timings).
+/// and bin clearance with Wilson 95 % intervals, collisions per pick by what was hit, each failure
+/// mode's rate per pick with its Wilson interval, pile disturbance, median time per stage (only with
+/// timings).
 Json summarize(const std::vector<Json>& records, const std::vector<Json>& timings);
 
 /// Median wall-clock time per stage over timing records: {"drop_ms": ..., "trial_ms": ...}.

@@ -49,6 +49,7 @@ struct RunCommand {
   std::optional<std::uint64_t> seed;
   std::uint64_t trial = 0;
   std::optional<Condition> condition;
+  std::optional<ExecutionMode> mode;
 };
 int run_run_command(const RunCommand& command);
 
@@ -79,6 +80,7 @@ struct PaperCommand {
   int seeds = 10;   ///< sim20: seeds
   int trials = 20;  ///< conditions: trials per condition
   int jobs = 1;
+  std::optional<ExecutionMode> mode;  ///< conditions: overrides scene.execution.mode
 };
 /// §7: the 20-object simulation over `seeds` seeds, the paper's numbers beside ours, Fig. 6 analogue.
 int run_paper_sim20_command(const PaperCommand& command);

@@ -55,6 +55,7 @@ struct Manifest {
   std::vector<SceneFile> scene_files;
   std::uint64_t seed = 0;
   std::string condition;
+  std::string mode = "physical";  ///< execution.mode of every trial
   long long trials = 0;  ///< N, of the whole batch
   Shard shard;
 };
@@ -64,7 +65,7 @@ Json manifest_to_json(const Manifest& m);
 Manifest read_manifest(const std::filesystem::path& run_json);
 
 /// The first key that differs between two manifests' batch identity (binary version, scene hash,
-/// seed, condition, trials, shard count), as "seed 11 against 12", or empty when they agree.
+/// seed, condition, execution mode, trials, shard count), as "seed 11 against 12", or empty when they agree.
 /// With `with_shard` the shard index counts as well (resume: the same shard again).
 std::string manifest_difference(const Manifest& have, const Manifest& want, bool with_shard);
 

@@ -45,6 +45,7 @@ TrialContext load_context(const Scene& scene);
 
 struct TrialOptions {
   std::optional<Condition> condition;             ///< overrides scene.planning.condition
+  std::optional<ExecutionMode> mode;              ///< overrides scene.execution.mode
   std::filesystem::path image_dir;                ///< first frame's pictures go here (empty = none)
   std::function<void(const Json& pick)> on_pick;  ///< called after every attempt (for `run`)
 };

@@ -1,9 +1,11 @@
 // The scene description (an immutable model): bin, objects, camera, sensor model, drop, layout,
-// recognition, planning and loop parameters. Every default lives in these structs (recognition's in
-// recognition_params.hpp), documented in scenes/README.md; load_scene() validates a YAML file against them.
+// recognition, planning, execution and loop parameters. Every default lives in these structs
+// (recognition's in recognition_params.hpp, execution's in execution.hpp), documented in
+// scenes/README.md; load_scene() validates a YAML file against them.
 #pragma once
 
 #include "binpick/core/camera.hpp"
+#include "binpick/core/execution.hpp"
 #include "binpick/core/geometry.hpp"
 #include "binpick/core/gripper.hpp"
 #include "binpick/core/recognition_params.hpp"
@@ -127,6 +129,7 @@ struct Scene {
   DropParams drop;
   RecognitionParams recognition;
   PlanningParams planning;
+  ExecutionParams execution;
   LoopParams loop;
   [[nodiscard]] Camera make_camera() const;
   [[nodiscard]] int object_count() const;

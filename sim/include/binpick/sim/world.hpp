@@ -1,7 +1,8 @@
 // The simulated world (DESIGN.md §5): a Bullet bin with dynamic objects, drop and settle in the
-// scene's layout, ground truth, and kinematic pick execution. Bullet stays behind the pimpl.
+// scene's layout, ground truth, and pick execution (physical or kinematic). Bullet stays behind the pimpl.
 #pragma once
 
+#include "binpick/core/execution.hpp"
 #include "binpick/core/geometry.hpp"
 #include "binpick/core/gripper.hpp"
 #include "binpick/core/object_model.hpp"
@@ -35,15 +36,31 @@ struct SettleReport {
   int overflow = 0;  ///< objects that could not be spawned collision-free (heap)
 };
 
+/// What became of one pick attempt, judged against the simulator's ground truth.
 struct PickOutcome {
-  enum Kind { kSuccess, kCollision, kGraspMiss, kNotExecuted };
+  /// kCollision: the gripper or the arm hit something (approach, or lift in kinematic mode).
+  /// Physical mode only: kSlipped (the grip let go while closing or lifting), kEntangled (other
+  /// parts came up with it), kCarriedCollision (the held part struck the bin or a part),
+  /// kBelowRim (still held, but not above the rim at the end of the lift).
+  enum Kind { kSuccess, kCollision, kGraspMiss, kSlipped, kEntangled, kCarriedCollision, kBelowRim, kNotExecuted };
   Kind kind = kNotExecuted;
-  int grasped = -1;          ///< object captured at the grasp pose (ground truth), -1 = none
-  int hit_object = -1;       ///< first object hit (collision), -1 = none
+  ExecutionMode mode = ExecutionMode::kPhysical;
+  int grasped = -1;          ///< kinematic: object captured at the grasp pose; physical: the part both fingers held; -1 = none
+  int hit_object = -1;       ///< first object hit (collision, carried-part collision), -1 = none
   bool hit_bin = false;      ///< first thing hit was the bin
-  std::string hit_part;      ///< "palm", "finger", "link_<i>" (index into arm_boxes_W)
+  std::string hit_part;      ///< "palm", "finger", "link_<i>" (index into arm_boxes_W); "carried" for the held part
   double at_fraction = 0.0;  ///< where: 0 = approach start, 1 = grasp pose, 1 + s/L_approach on the lift
   double penetration = 0.0;  ///< depth of the first contact (m)
+  /// Physical mode. Closing: what each finger (-y, +y) stopped on (object id, -1 nothing, -2 the
+  /// bin) and the distance between the fingers' inner faces where they stopped.
+  int finger_touch[2] = {-1, -1};
+  double closed_opening = 0.0;
+  std::string slip_phase;        ///< "closing" or "lift" (kSlipped)
+  double slip_height = 0.0;      ///< m the hand had risen along the lift when the grip let go
+  double carried_force = 0.0;    ///< N the held part's contact pressed with (kCarriedCollision)
+  std::vector<int> entangled;    ///< ids raised >= 2 cm with the held part at the end of the lift
+  std::vector<int> carried_out;  ///< ids released outside the bin (the held part, and what hung on it above the rim)
+  std::vector<int> disturbed;    ///< other parts this pick moved > 5 mm or turned > 5° (before it vs after the resettle)
   std::string detail;        ///< one line for the logs
   SettleReport resettle;     ///< the pile's resettle after the attempt
 };
@@ -59,14 +76,6 @@ struct ContactStats {
   double max_penetration = 0.0;      ///< deepest interpenetration of two objects (m, >= 0)
   double max_bin_penetration = 0.0;  ///< deepest interpenetration of an object and the bin (m, >= 0)
   int awake_bodies = 0;              ///< bodies Bullet still simulates (not asleep)
-};
-
-/// How execute_pick samples and reacts.
-struct ExecutionParams {
-  double max_step = 0.002;         ///< m between collision samples along the line
-  double max_step_angle = 0.02;    ///< rad between samples
-  double push_distance = 0.004;    ///< m the gripper keeps moving after a first contact (it pushes)
-  double contact_tolerance = 0.0;  ///< m: a contact counts when penetration > this
 };
 
 /// One trial's world. Deterministic: same scene, models, Rng state and build => bit-identical poses.
@@ -118,11 +127,26 @@ class World {
   /// Ids of objects still in the bin, ascending.
   [[nodiscard]] std::vector<int> in_bin() const;
 
-  /// Executes a plan: gripper boxes (and each waypoint's arm boxes) move kinematically along
-  /// approach then lift. A contact with anything but the captured target before the lift ends is
-  /// a collision (the gripper then pushes on for push_distance with physics, is withdrawn, the
-  /// pile resettles). At the grasp pose the target is the object that evaluate_capture() accepts
-  /// (best score), else grasp miss. Success removes the target and resettles the rest.
+  /// Executes a plan. Both modes sweep the gripper boxes (and each waypoint's arm boxes) along the
+  /// approach; a contact is a collision (the hand then pushes on for push_distance with physics,
+  /// is withdrawn, the pile resettles).
+  /// kKinematic: the sweep ignores the object evaluate_capture() accepts at the grasp pose (best
+  /// score; none: grasp miss) and goes on through the lift; success removes it.
+  /// kPhysical: a part pressing on a finger's inner face from between the fingers is no hit. At
+  /// the grasp pose the palm, fingers and arm links become kinematic bodies; each finger closes
+  /// at closing_speed until it touches something or meets the other (one part touched by both is
+  /// held, anything else is a grasp miss); the hand follows plan.lift (ExecutionParams' speed
+  /// profile) while the world steps: the held part meets the bin and its neighbours, which react.
+  /// The grip holds while the wrench the fingers must supply lies within the soft-finger limit of
+  /// two pads pressed with grip_force: tangential force f and torque about the jaw axis tau with
+  /// (f / (2 mu F))^2 + (tau / tau_max)^2 <= 1, tau_max = mu F (r_a + r_b), r_i the mean distance of
+  /// pad i's contact patch from its centre (mu = finger_friction, F = grip_force). Beyond it the part
+  /// slips and is let go. A rigid grip constraint stands for the friction of the pads: with
+  /// position-held (kinematic) fingers Bullet's contact forces do not follow the grip force, so
+  /// its contact friction could not hold the 2 mu F the gripper does.
+  /// Success: held, nothing else raised >= 2 cm with it, its lowest point above the rim at the end
+  /// of the lift; it is then released outside the bin (removed). Every mode resettles the pile
+  /// and reports which other parts the pick disturbed.
   PickOutcome execute_pick(const PickPlan& plan, const GripperModel& gripper, const ExecutionParams& params = {});
 
   /// Removes an object from the world (in_bin = false). Throws InputError for an unknown id.
