@@ -8,6 +8,7 @@
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
 #include "test_paths.hpp"
+#include "../../app/src/batch_files.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/mount.h>
@@ -81,6 +82,7 @@ TEST_F(BatchTest, SameSeedSameLogForAnyJobCountAndAfterResume) {
   Json expected = summarize(full, {});
   expected["seed"] = 11;
   expected["condition"] = "detected+possible";
+  expected["mode"] = "physical";
   EXPECT_EQ(s1, expected);
 
   o.jobs = 2;
@@ -257,6 +259,11 @@ TEST_F(BatchTest, ResumeRefusesAnotherBatchsFolder) {
   EXPECT_NE(input_error([&] { (void)run_batch(*context_, o); }).find("--resume of another batch: trials 12 against 6"),
             std::string::npos);
   o.trials = 12;
+  // The same batch executed kinematically is another batch.
+  o.mode = ExecutionMode::kKinematic;
+  EXPECT_NE(input_error([&] { (void)run_batch(*context_, o); }).find("--resume of another batch: mode physical against kinematic"),
+            std::string::npos);
+  o.mode.reset();
   o.shard = Shard{2, 3};
   EXPECT_NE(input_error([&] { (void)run_batch(*context_, o); }).find("shard count 1 against 3"), std::string::npos);
 }
@@ -430,6 +437,35 @@ TEST(SummaryTest, CountsOutcomesAndIntervals) {
   EXPECT_EQ(testing::internal::GetCapturedStderr(),
             "binpick: 1 of 2 trials failed with a runtime error (their records in trials.jsonl say why)\n");
   EXPECT_EQ(report_failed_trials(summarize({records[0]}, {})), 0);
+}
+
+TEST(SummaryTest, PhysicalFailureModesAndPileDisturbance) {
+  // Five physical picks: 2 successes (one disturbing two parts), slipped, entangled, carried-part
+  // collision with the bin.
+  const Json record = Json::parse(R"({"trial":0,"status":"ok","attempts":5,"successes":2,"grasp_misses":0,"objects":6,
+    "picked":2,"cleared":false,"collisions":{"undetected":0,"possible-only":0,"detected":0,"bin":0},"stop":"attempt-limit",
+    "carried_collisions":{"bin":1,"object":0},"picks":[
+      {"outcome":"success","disturbed":[3,4],"carried_out":[1]},
+      {"outcome":"slipped","slip_phase":"lift","slip_height":0.01,"disturbed":[],"carried_out":[]},
+      {"outcome":"entangled","entangled":[5],"disturbed":[5],"carried_out":[2,5]},
+      {"outcome":"carried-collision","carried_hit":"bin","disturbed":[],"carried_out":[]},
+      {"outcome":"success","disturbed":[],"carried_out":[0]}]})");
+  const Json s = summarize({record}, {});
+  EXPECT_EQ(s["failure_modes"]["slipped"]["count"].get<int>(), 1);
+  EXPECT_NEAR(s["failure_modes"]["slipped"]["rate"].get<double>(), 0.2, 1e-12);
+  EXPECT_LT(s["failure_modes"]["slipped"]["low"].get<double>(), 0.2);
+  EXPECT_GT(s["failure_modes"]["slipped"]["high"].get<double>(), 0.2);
+  EXPECT_EQ(s["failure_modes"]["entangled"]["count"].get<int>(), 1);
+  EXPECT_EQ(s["failure_modes"]["carried-collision"]["count"].get<int>(), 1);
+  EXPECT_EQ(s["failure_modes"]["collision"]["count"].get<int>(), 0);
+  EXPECT_EQ(s["carried_collisions"]["bin"].get<int>(), 1);
+  EXPECT_NEAR(s["picks_disturbing_the_pile"]["rate"].get<double>(), 0.4, 1e-12);
+  EXPECT_NEAR(s["picks_disturbing_the_pile"]["parts_per_pick"].get<double>(), 0.6, 1e-12);
+  // What a batch keeps per trial gives the same summary.
+  EXPECT_EQ(summarize({summary_record(record)}, {}), s);
+  const std::string table = format_summary(s);
+  EXPECT_NE(table.find("slipped"), std::string::npos) << table;
+  EXPECT_NE(table.find("picks disturbing the pile"), std::string::npos) << table;
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -44,6 +45,9 @@ TEST(CliTest, BadInputExitsTwoWithOneLine) {
   EXPECT_EQ(run({"validate"}), 2);  // missing argument
   EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);
   EXPECT_EQ(run({"run", "--condition", "everything"}), 2);
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(run({"run", "--mode", "sideways"}), 2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "binpick: error: --mode: expected physical or kinematic, got 'sideways'\n");
   testing::internal::CaptureStderr();
   EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "4", "--shard", "5/4"}), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(),
@@ -200,6 +204,7 @@ TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
   ASSERT_EQ(run({"run", "--out", dir.string()}), 0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("pick success"), std::string::npos) << out;
+  EXPECT_NE(out.find("physical execution"), std::string::npos) << out;
   for (const char* f : {"picks.jsonl", "summary.json", "timings.json", "depth.png", "camera.json", "overlay.png", "hough.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
   std::ifstream picks(dir / "picks.jsonl");
@@ -208,6 +213,19 @@ TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
   const auto first = nlohmann::json::parse(line);
   EXPECT_EQ(first["attempt"], 0);
   EXPECT_NE(first["outcome"], "no-safe-pick") << line.substr(0, 400);
+  // Every executed pick carries its physical outcome and what it did to the pile.
+  const std::set<std::string> outcomes{"success",   "collision",         "grasp-miss", "slipped",
+                                       "entangled", "carried-collision", "below-rim"};
+  int executed = 0;
+  for (std::string l = line; !l.empty(); l = std::getline(picks, l) ? l : std::string()) {
+    const auto pick = nlohmann::json::parse(l);
+    if (pick["outcome"] == "no-safe-pick") continue;
+    ++executed;
+    EXPECT_TRUE(outcomes.count(pick["outcome"].get<std::string>())) << pick["outcome"];
+    EXPECT_TRUE(pick.contains("disturbed") && pick.contains("carried_out")) << l.substr(0, 400);
+    if (pick["outcome"] == "success") EXPECT_EQ(pick["carried_out"].front(), pick["target_actual"]);
+  }
+  EXPECT_GE(executed, 1);
   const auto summary = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
   EXPECT_EQ(summary["trials"], 1);
   EXPECT_GE(summary["attempts"].get<int>(), 1);

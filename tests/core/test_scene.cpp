@@ -54,6 +54,10 @@ TEST(SceneTest, DefaultsLiveInOnePlace) {
   EXPECT_EQ(s.planning.condition, Condition::kDetectedPossible);
   EXPECT_EQ(s.sensor.preset, SensorPreset::kLightSection);
   EXPECT_NEAR(s.camera.position_W.z(), 1.0, 1e-12);
+  EXPECT_EQ(s.execution.mode, ExecutionMode::kPhysical);
+  const Scene k = parse_scene("objects:\n  - model: model_stub.yaml\nexecution: {mode: kinematic, lift_speed: 0.2}\n", kDir + "inline.yaml");
+  EXPECT_EQ(k.execution.mode, ExecutionMode::kKinematic);
+  EXPECT_DOUBLE_EQ(k.execution.lift_speed, 0.2);
 }
 
 struct BadScene {
@@ -102,6 +106,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadScene{"not_a_map.yaml", ": expected a YAML mapping at the top level (name, seed, bin, objects, ...)"},
         BadScene{"negative_shakes.yaml", ":4: key 'loop.max_shakes': value -1 out of range [0, 100000]"},
         BadScene{"negative_finger_reach.yaml", ":4: key 'planning.gripper.finger_reach': value -0.01 out of range [0, 0.2]"},
+        BadScene{"bad_execution_mode.yaml", ":4: key 'execution.mode': expected one of: physical, kinematic, got 'dynamic'"},
+        BadScene{"zero_grip_force.yaml", ":4: key 'planning.gripper.grip_force': value 0 out of range [0.001, 100000]"},
         BadScene{"explicit_empty.yaml", ":4: key 'drop.placed': layout 'explicit' needs at least one placed object"}),
     [](const ::testing::TestParamInfo<BadScene>& info) {
       std::string name = info.param.file;

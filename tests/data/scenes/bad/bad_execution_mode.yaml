@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+execution:
+  mode: dynamic

@@ -1,0 +1,4 @@
+objects:
+  - model: ../model_stub.yaml
+planning:
+  gripper: {grip_force: 0}
