@@ -262,6 +262,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
         pick["slip_height"] = std::round(outcome.slip_height * 1e4) / 1e4;
       }
       if (!outcome.entangled.empty()) pick["entangled"] = outcome.entangled;
+      pick["detail"] = outcome.detail;
       pick["carried_out"] = outcome.carried_out;
       for (int id : outcome.carried_out) carried_out_extra += id != outcome.grasped ? 1 : 0;
     }

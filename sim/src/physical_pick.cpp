@@ -29,9 +29,12 @@ constexpr double kHandContactSlop = 0.0005;  // m
 /// A contact pressing on the held part harder than this many times its weight is a collision:
 /// resting on a neighbour or dragging one along takes about its weight, an impact far more.
 constexpr double kCarriedForceFactor = 2.0;
-/// Contacts the held part rests in when the lift starts (the floor, parts below it) are no strike
-/// until the hand has risen this far: while they let go, the rigid grip and the resting contact
-/// share its weight in no determined way.
+/// Contacts the held part rests in when the lift starts (the floor, parts below it) are no strike,
+/// and the grip's load is not judged while it still touches one of them, until the hand has risen
+/// this far: while they let go, the rigid grip and the resting contacts (two hard constraints on
+/// one body) share its weight and the pile's reaction in no determined way, so the solver's split
+/// says nothing about the pads. The hand is still accelerating when it has risen 1 cm (at 4 m/s^2
+/// to 0.5 m/s it accelerates over 3 cm), so the grip is judged under m (g + a) all the same.
 constexpr double kRestingContactGrace = 0.01;  // m
 /// Pad compliance: the part's hull vertices within this distance of its closest approach to a pad
 /// span the contact patch.
@@ -458,6 +461,14 @@ std::vector<const btCollisionObject*> touching(const World::Impl& w, const btCol
   return out;
 }
 
+/// The held part touches (within the slop) one of `others` now.
+bool touches_any(const World::Impl& w, const btCollisionObject* held, const std::vector<const btCollisionObject*>& others) {
+  if (others.empty()) return false;
+  for (const btCollisionObject* o : touching(w, held))
+    if (std::find(others.begin(), others.end(), o) != others.end()) return true;
+  return false;
+}
+
 std::optional<CarriedHit> carried_hit(const World::Impl& w, const btCollisionObject* held, double limit, bool bin,
                                       const std::vector<const btCollisionObject*>& resting) {
   std::optional<CarriedHit> hit;
@@ -690,7 +701,8 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
       part_contact = carried_hit(w, held.rigid.get(), carried_limit, false, skip);
       if (part_contact) part_s = s;
     }
-    if (grip->load(slip_force, slip_twist) > 1.0) {
+    const bool lifting_off = s < kRestingContactGrace && touches_any(w, held.rigid.get(), resting);
+    if (!lifting_off && grip->load(slip_force, slip_twist) > 1.0) {
       slip_phase = "lift";
       slip_s = s;
       part_before_slip = part_contact.has_value();

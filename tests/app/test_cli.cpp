@@ -148,7 +148,7 @@ TEST_F(CliModelTest, BadGripperFilesAndFlagsExitTwoWithOneLine) {
             "binpick: error: " + kGrippers +
                 "unknown_key.yaml:2: key 'finger_lenght': unknown key (expected one of: palm_half_extents, "
                 "finger_half_extents, max_opening, finger_reach, capture_along_jaw, capture_across_jaw, capture_angle, "
-                "friction, clearance)\n");
+                "grip_force, finger_friction, closing_speed, friction, clearance)\n");
   EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "out_of_range.yaml"}),
             "binpick: error: " + kGrippers + "out_of_range.yaml:1: key 'max_opening': value -0.1 out of range [0.001, 2]\n");
   EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "no_such_gripper.yaml"}),
@@ -223,7 +223,9 @@ TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
     ++executed;
     EXPECT_TRUE(outcomes.count(pick["outcome"].get<std::string>())) << pick["outcome"];
     EXPECT_TRUE(pick.contains("disturbed") && pick.contains("carried_out")) << l.substr(0, 400);
-    if (pick["outcome"] == "success") EXPECT_EQ(pick["carried_out"].front(), pick["target_actual"]);
+    if (pick["outcome"] == "success") {
+      EXPECT_EQ(pick["carried_out"].front(), pick["target_actual"]);
+    }
   }
   EXPECT_GE(executed, 1);
   const auto summary = nlohmann::json::parse(std::ifstream(dir / "summary.json"));
