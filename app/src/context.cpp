@@ -2,7 +2,7 @@
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/source_paths.hpp"
 
-#if BINPICK_WITH_SIM
+#ifdef BINPICK_WITH_SIM
 #include "binpick/sim/physics_model.hpp"
 #endif
 
@@ -15,7 +15,7 @@ TrialContext load_context(const Scene& scene) {
   context.scene = scene;
   for (const auto& spec : scene.objects) context.models.push_back(load_model(spec.model));
   context.recognition_models = recognition::compile(context.models, scene.recognition);
-#if BINPICK_WITH_SIM
+#ifdef BINPICK_WITH_SIM
   context.physics = sim::compile_physics(scene, context.models);
 #endif
   if (scene.planning.arm) {
