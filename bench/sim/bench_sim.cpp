@@ -109,8 +109,7 @@ void BM_WorldConstruction(benchmark::State& state) {
     if (state.range(1) == 0) {
       for (const auto& spec : scene.objects) models.push_back(load_model(spec.model));
     } else {
-      const std::filesystem::path file =
-          std::filesystem::path(BINPICK_SOURCE_DIR) / "../shared/assets/tless_subset/obj_05.stl";
+      const std::filesystem::path file = std::filesystem::path(BINPICK_SOURCE_DIR) / "../shared/assets/tless_subset/obj_05.stl";
       if (!std::filesystem::exists(file)) {
         state.SkipWithError(("absent: " + file.string()).c_str());
         return;

@@ -129,15 +129,11 @@ void DynamicsWorld::updateActivationState(btScalar time_step) {
 }
 
 World::Impl::Impl(const Scene& scene_in, std::shared_ptr<const PhysicsModel> physics_in)
-    : scene(scene_in),
-      physics(std::move(physics_in)),
-      models(physics->models()),
-      shapes(physics->impl().shapes) {
+    : scene(scene_in), physics(std::move(physics_in)), models(physics->models()), shapes(physics->impl().shapes) {
   validate_scene(scene, models.size());
   require_input(physics->margin() == scene.drop.margin && physics->decompose() == scene.drop.decompose,
                 scene_label(scene) + ": the physics model was compiled with drop.margin = " + std::to_string(physics->margin()) +
-                    " and drop.decompose = " + (physics->decompose() ? "true" : "false") +
-                    ": expected the scene's values");
+                    " and drop.decompose = " + (physics->decompose() ? "true" : "false") + ": expected the scene's values");
 
   world.setGravity(btVector3(0, 0, static_cast<btScalar>(-9.81)));
   // Islands below the settle thresholds for the settle window sleep (no collision work, zero

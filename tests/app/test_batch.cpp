@@ -261,8 +261,9 @@ TEST_F(BatchTest, ResumeRefusesAnotherBatchsFolder) {
   o.trials = 12;
   // The same batch executed kinematically is another batch.
   o.mode = ExecutionMode::kKinematic;
-  EXPECT_NE(input_error([&] { (void)run_batch(*context_, o); }).find("--resume of another batch: mode physical against kinematic"),
-            std::string::npos);
+  EXPECT_NE(
+      input_error([&] { (void)run_batch(*context_, o); }).find("--resume of another batch: mode physical against kinematic"),
+      std::string::npos);
   o.mode.reset();
   o.shard = Shard{2, 3};
   EXPECT_NE(input_error([&] { (void)run_batch(*context_, o); }).find("shard count 1 against 3"), std::string::npos);

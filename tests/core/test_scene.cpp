@@ -55,7 +55,8 @@ TEST(SceneTest, DefaultsLiveInOnePlace) {
   EXPECT_EQ(s.sensor.preset, SensorPreset::kLightSection);
   EXPECT_NEAR(s.camera.position_W.z(), 1.0, 1e-12);
   EXPECT_EQ(s.execution.mode, ExecutionMode::kPhysical);
-  const Scene k = parse_scene("objects:\n  - model: model_stub.yaml\nexecution: {mode: kinematic, lift_speed: 0.2}\n", kDir + "inline.yaml");
+  const Scene k =
+      parse_scene("objects:\n  - model: model_stub.yaml\nexecution: {mode: kinematic, lift_speed: 0.2}\n", kDir + "inline.yaml");
   EXPECT_EQ(k.execution.mode, ExecutionMode::kKinematic);
   EXPECT_DOUBLE_EQ(k.execution.lift_speed, 0.2);
 }
