@@ -1,4 +1,4 @@
-// Grasp synthesis time (issue 19: seconds, not minutes, on the largest T-LESS mesh): the casting
+// Grasp synthesis time (target: seconds, not minutes, on the largest T-LESS mesh): the casting
 // (132 triangles) and T-LESS obj_05 (25 614 triangles, read from ../shared/assets when present),
 // each with the default gripper and parameters. Model extraction is outside the timed loop.
 #include "binpick/core/grasp_synthesis.hpp"

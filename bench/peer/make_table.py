@@ -136,7 +136,7 @@ def main():
         lines.append(f"| {name} | {fmt(v, 2)} | `{bname}` | {fmt(sc, 2)} |")
     lines.append("")
 
-    # ---- recognition per light-section heap frame (issue 6: total <= 20 ms on one core) ----
+    # ---- recognition per light-section heap frame (target: total <= 20 ms on one core) ----
     heap = gb_medians(os.path.join(out, "gb-recognition-heap.json")).get("BM_RecognizeHeapFrames")
     if heap:
         c = heap[1]
@@ -146,7 +146,7 @@ def main():
         lines.append(f"`BM_RecognizeHeapFrames`, pinned to one core: the whole `recognize()` (features to poses) on "
                      f"{int(c.get('frames', 0))} light-section frames")
         lines.append("of 20-casting heaps (`scenes/default.yaml`, seeds 1 and up, rendered above), per-frame medians of the")
-        lines.append(f"median repetition; vector build {level} (`BINPICK_SIMD` caps it). Target (issue 6): total ≤ 20 ms.")
+        lines.append(f"median repetition; vector build {level} (`BINPICK_SIMD` caps it). Target: total ≤ 20 ms.")
         lines.append("")
         lines.append("| features (ms) | votes, peaks, positions, single faces, suppression (ms) | refine + verify (ms) | total (ms) | detected per frame |")
         lines.append("|---:|---:|---:|---:|---:|")
@@ -164,7 +164,7 @@ def main():
         lines.append("")
         lines.append("`BM_BinClearingTrial`, pinned to one core (`taskset -c 0`): trials 0–6 of `scenes/default.yaml`, each")
         lines.append("timed in process CPU time (drop, every frame's render + sensing + recognition + planning + execution")
-        lines.append("or shake, and the per-frame ground-truth evaluation). Target (issue 8): median ≤ 2 s.")
+        lines.append("or shake, and the per-frame ground-truth evaluation). Target: median ≤ 2 s.")
         lines.append("")
         lines.append("| median trial (s) | mean trial (s) | frames per trial | ms per frame | pick attempts | successes | shakes | bins cleared |")
         lines.append("|---:|---:|---:|---:|---:|---:|---:|---:|")
@@ -227,7 +227,7 @@ def main():
     peer_settings = next(iter(peers.values()), {}).get("settings", {})
     doc = f"""# Performance
 
-Written by `scripts/bench` (issue 9). Do not edit the tables by hand: rerun the script.
+Written by `scripts/bench`. Do not edit the tables by hand: rerun the script.
 
 ## Machine and build
 

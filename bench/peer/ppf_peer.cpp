@@ -1,4 +1,4 @@
-// The peer for issue 9: OpenCV's surface_matching PPF detector (Drost et al. 2010) + its ICP, run on
+// A peer for recognition: OpenCV's surface_matching PPF detector (Drost et al. 2010) + its ICP, run on
 // the scenes `binpick render` wrote, scored with binpick's own evaluate() (MSSD <= 0.1·diameter).
 //
 // Usage: binpick_ppf_peer --model M.yaml --out results.json DIR [DIR ...]

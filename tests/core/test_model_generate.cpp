@@ -1,4 +1,4 @@
-// The project's own models: geometry as specified (issue 3) and byte-identical regeneration.
+// The project's own models: geometry as specified and byte-identical regeneration.
 #include "binpick/core/file_util.hpp"
 #include "binpick/core/model_extract.hpp"
 #include "binpick/core/model_io.hpp"
