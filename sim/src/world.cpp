@@ -373,16 +373,7 @@ std::vector<int> World::Impl::freeze_quiet(const std::vector<int>& movers) {
   std::vector<char> candidate(bodies.size(), 0);
   for (const auto& b : bodies)
     candidate[static_cast<std::size_t>(b.id)] = b.rigid && !b.frozen && !std::binary_search(movers.begin(), movers.end(), b.id);
-  std::vector<std::pair<int, int>> rests;  // (upper, lower)
-  for (int m = 0; m < dispatcher.getNumManifolds(); ++m) {
-    const btPersistentManifold& manifold = *dispatcher.getManifoldByIndexInternal(m);
-    const btCollisionObject* a = manifold.getBody0();
-    const btCollisionObject* b = manifold.getBody1();
-    if (a->getUserIndex2() != kKindObject || b->getUserIndex2() != kKindObject) continue;
-    const int dir = support_direction(manifold);
-    if (dir > 0) rests.emplace_back(a->getUserIndex(), b->getUserIndex());
-    if (dir < 0) rests.emplace_back(b->getUserIndex(), a->getUserIndex());
-  }
+  const std::vector<std::pair<int, int>> rests = resting_pairs();  // (upper, lower)
   for (bool changed = true; changed;) {
     changed = false;
     for (const auto& [upper, lower] : rests) {
