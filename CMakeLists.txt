@@ -55,7 +55,10 @@ if(NOT BINPICK_CORE_ONLY)
     target_compile_definitions(binpick_third_party_bullet INTERFACE BINPICK_HAVE_HACD=1)
   endif()
   add_library(binpick::third_party::bullet ALIAS binpick_third_party_bullet)
-  pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+  # The range finder's GL back ends: EGL is required; OSMesa (the default back end) is used when
+  # present (Mesa 25.1 and later no longer ship it).
+  pkg_check_modules(EGL REQUIRED IMPORTED_TARGET egl)
+  pkg_check_modules(OSMESA IMPORTED_TARGET osmesa)
 endif()
 
 set(BINPICK_SHARED_ASSETS "${CMAKE_CURRENT_SOURCE_DIR}/../shared/assets" CACHE PATH

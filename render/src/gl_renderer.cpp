@@ -1,16 +1,14 @@
-// OSMesa (llvmpipe) passes. Depth is not read from the z-buffer: the fragment shader writes the
-// camera-frame z of the fragment (perspective-correct, float), which is exact to ~1e-7 relative,
-// so no near/far linearization error enters. The z-buffer only decides visibility.
-#define GL_GLEXT_PROTOTYPES 1
+// The GL passes. The camera pass writes one 32-bit triangle id per pixel and nothing else: depth
+// and normal are then computed on the CPU from that triangle's plane (exact ray-plane
+// intersection in double), so llvmpipe interpolates no attribute, clears and reads back one
+// channel, and each vertex is shaded once (indexed meshes with shared vertices).
 #include "gl_renderer.hpp"
 
-#include <GL/osmesa.h>
-#include <GL/gl.h>
-#include <GL/glext.h>
-
-#include <spdlog/spdlog.h>
+#include "gl_context.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -19,70 +17,50 @@ namespace {
 
 const char* const kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position_O;
-layout(location = 1) in vec3 normal_O;
-uniform mat4 clip_from_object;
-uniform mat4 camera_from_object;
-out vec3 p_C;
-flat out vec3 n_C;
-void main() {
-  p_C = (camera_from_object * vec4(position_O, 1.0)).xyz;
-  n_C = mat3(camera_from_object) * normal_O;
-  gl_Position = clip_from_object * vec4(position_O, 1.0);
-}
-)";
-
-// A fragment seen from behind (dot(n, p) >= 0) means the camera is inside a solid: flagged with z < 0.
-const char* const kFragmentShader = R"(#version 330 core
-in vec3 p_C;
-flat in vec3 n_C;
-uniform float label;
-layout(location = 0) out vec4 normal_z;
-layout(location = 1) out vec4 label_out;
-void main() {
-  bool front = dot(n_C, p_C) < 0.0;
-  normal_z = vec4(n_C, front ? p_C.z : -1.0);
-  label_out = vec4(label, 0.0, 0.0, 1.0);
-}
-)";
-
-// Depth-only passes (emitter, lone objects) write no colour: the z-buffer is the whole output.
-const char* const kDepthVertexShader = R"(#version 330 core
-layout(location = 0) in vec3 position_O;
 uniform mat4 clip_from_object;
 void main() { gl_Position = clip_from_object * vec4(position_O, 1.0); }
 )";
+
+// gl_PrimitiveID counts the triangles of the draw call in index-buffer order, culled ones included.
+const char* const kIdFragmentShader = R"(#version 330 core
+uniform uint first_id;
+layout(location = 0) out uint id;
+void main() { id = first_id + uint(gl_PrimitiveID); }
+)";
+
+// Depth-only passes (emitter, lone objects) write no colour: the z-buffer is the whole output.
 const char* const kDepthFragmentShader = R"(#version 330 core
 void main() {}
 )";
 
-GLuint compile(GLenum type, const char* source) {
-  const GLuint shader = glCreateShader(type);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
+GLuint compile(const GlApi& gl, GLenum type, const char* source) {
+  const GLuint shader = gl.CreateShader(type);
+  gl.ShaderSource(shader, 1, &source, nullptr);
+  gl.CompileShader(shader);
   GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  gl.GetShaderiv(shader, GL_COMPILE_STATUS, &ok);
   if (ok != GL_TRUE) {
     char log[2048] = {0};
-    glGetShaderInfoLog(shader, sizeof(log) - 1, nullptr, log);
+    gl.GetShaderInfoLog(shader, sizeof(log) - 1, nullptr, log);
     throw std::runtime_error(std::string("render: shader compilation failed: ") + log);
   }
   return shader;
 }
 
-GLuint link(const char* vertex_source, const char* fragment_source) {
-  const GLuint vs = compile(GL_VERTEX_SHADER, vertex_source);
-  const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment_source);
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vs);
-  glAttachShader(program, fs);
-  glLinkProgram(program);
+GLuint link(const GlApi& gl, const char* vertex_source, const char* fragment_source) {
+  const GLuint vs = compile(gl, GL_VERTEX_SHADER, vertex_source);
+  const GLuint fs = compile(gl, GL_FRAGMENT_SHADER, fragment_source);
+  const GLuint program = gl.CreateProgram();
+  gl.AttachShader(program, vs);
+  gl.AttachShader(program, fs);
+  gl.LinkProgram(program);
   GLint ok = GL_FALSE;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  glDeleteShader(vs);
-  glDeleteShader(fs);
+  gl.GetProgramiv(program, GL_LINK_STATUS, &ok);
+  gl.DeleteShader(vs);
+  gl.DeleteShader(fs);
   if (ok != GL_TRUE) {
     char log[2048] = {0};
-    glGetProgramInfoLog(program, sizeof(log) - 1, nullptr, log);
+    gl.GetProgramInfoLog(program, sizeof(log) - 1, nullptr, log);
     throw std::runtime_error(std::string("render: shader link failed: ") + log);
   }
   return program;
@@ -107,7 +85,9 @@ Eigen::Matrix4d projection(const CameraIntrinsics& K) {
 struct GpuMesh {
   GLuint vao = 0;
   GLuint vbo = 0;
-  GLsizei vertex_count = 0;
+  GLuint ebo = 0;
+  GLsizei index_count = 0;
+  std::vector<Eigen::Vector4d> planes_O;
   // A closed, outward mesh seen from outside shows only front faces first along every ray, so its
   // back faces can be culled without changing a pixel (about half the raster work). Near or inside
   // the box the near plane may cut it open (or the camera is inside a solid, which must show).
@@ -126,64 +106,55 @@ bool may_cull(const GpuMesh& g, const CameraIntrinsics& K, const Pose& X_CO) {
   return ((c_O.array() < g.box_O.min.array() - margin) || (c_O.array() > g.box_O.max.array() + margin)).any();
 }
 
-void set_culling(bool cull) {
-  if (cull)
-    glEnable(GL_CULL_FACE);
-  else
-    glDisable(GL_CULL_FACE);
-}
-
 }  // namespace
 
 struct GlRenderer::State {
-  OSMesaContext context = nullptr;
-  std::vector<unsigned char> default_buffer;
-  int default_width = 1;
-  int default_height = 1;
-  GLuint program = 0;
-  GLint u_clip = -1, u_camera = -1, u_label = -1;
+  explicit State(RenderBackend backend) : context(backend), gl(context.gl()) {}
+  GlContext context;
+  const GlApi& gl;
+  GLuint id_program = 0;
+  GLint u_id_clip = -1, u_first_id = -1;
   GLuint depth_program = 0;
   GLint u_depth_clip = -1;
-  GLuint fbo = 0, color_normal_z = 0, color_label = 0, depth = 0;
+  GLuint fbo = 0, color_id = 0, depth = 0;
   int fbo_width = 0, fbo_height = 0;
   int max_size = 0;
+  bool culling = false;
   std::vector<GpuMesh> meshes;
 
-  // Here rather than in ~GlRenderer so a constructor that throws after creating it still frees it.
-  ~State() {
-    if (context != nullptr) OSMesaDestroyContext(context);
-  }
-
-  void make_current() {
-    if (OSMesaGetCurrentContext() == context) return;
-    if (!OSMesaMakeCurrent(context, default_buffer.data(), GL_UNSIGNED_BYTE, default_width, default_height))
-      throw std::runtime_error("render: OSMesaMakeCurrent failed");
-  }
-
-  void begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool colour);
+  void begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool ids);
   template <typename SetUniforms>
   void draw_items(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, SetUniforms&& set_uniforms);
+  void end_pass(const char* what) const {
+    if (const GLenum err = gl.GetError(); err != GL_NO_ERROR)
+      throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while " + what);
+  }
+
+  void set_culling(bool cull) {
+    if (cull == culling) return;
+    if (cull)
+      gl.Enable(GL_CULL_FACE);
+    else
+      gl.Disable(GL_CULL_FACE);
+    culling = cull;
+  }
 
   void ensure_fbo(int width, int height) {
     if (width <= fbo_width && height <= fbo_height) return;
     const int w = std::max(width, fbo_width), h = std::max(height, fbo_height);
-    if (fbo == 0) glGenFramebuffers(1, &fbo);
-    if (color_normal_z == 0) glGenRenderbuffers(1, &color_normal_z);
-    if (color_label == 0) glGenRenderbuffers(1, &color_label);
-    if (depth == 0) glGenRenderbuffers(1, &depth);
-    glBindRenderbuffer(GL_RENDERBUFFER, color_normal_z);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA32F, w, h);
-    glBindRenderbuffer(GL_RENDERBUFFER, color_label);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, w, h);
-    glBindRenderbuffer(GL_RENDERBUFFER, depth);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
-    glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_normal_z);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_RENDERBUFFER, color_label);
-    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
-    const GLenum buffers[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
-    glDrawBuffers(2, buffers);
-    const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (fbo == 0) gl.GenFramebuffers(1, &fbo);
+    if (color_id == 0) gl.GenRenderbuffers(1, &color_id);
+    if (depth == 0) gl.GenRenderbuffers(1, &depth);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, color_id);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_R32UI, w, h);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, depth);
+    gl.RenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_id);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    const GLenum buffer = GL_COLOR_ATTACHMENT0;
+    gl.DrawBuffers(1, &buffer);
+    const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE)
       throw std::runtime_error("render: framebuffer of " + std::to_string(w) + "x" + std::to_string(h) +
                                " is incomplete (status " + std::to_string(status) + ")");
@@ -192,206 +163,188 @@ struct GlRenderer::State {
   }
 };
 
-GlRenderer::GlRenderer(int width, int height) : s_(std::make_unique<State>()) {
-  const int attribs[] = {OSMESA_FORMAT,
-                         OSMESA_RGBA,
-                         OSMESA_DEPTH_BITS,
-                         24,
-                         OSMESA_STENCIL_BITS,
-                         0,
-                         OSMESA_ACCUM_BITS,
-                         0,
-                         OSMESA_PROFILE,
-                         OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION,
-                         3,
-                         OSMESA_CONTEXT_MINOR_VERSION,
-                         3,
-                         0};
-  s_->context = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (s_->context == nullptr)
-    throw std::runtime_error("render: OSMesaCreateContextAttribs failed (OpenGL 3.3 core via OSMesa/llvmpipe required)");
-  // The default framebuffer is never drawn into (everything goes to the FBO), so keep it tiny.
+GlRenderer::GlRenderer(int width, int height, RenderBackend backend) : s_(std::make_unique<State>(backend)) {
+  // The framebuffer grows on demand (the emitter pass may need a larger one than the camera).
   (void)width;
   (void)height;
-  s_->default_buffer.assign(4 * s_->default_width * s_->default_height, 0);
-  s_->make_current();
-
-  s_->program = link(kVertexShader, kFragmentShader);
-  s_->u_clip = glGetUniformLocation(s_->program, "clip_from_object");
-  s_->u_camera = glGetUniformLocation(s_->program, "camera_from_object");
-  s_->u_label = glGetUniformLocation(s_->program, "label");
-  s_->depth_program = link(kDepthVertexShader, kDepthFragmentShader);
-  s_->u_depth_clip = glGetUniformLocation(s_->depth_program, "clip_from_object");
+  const GlApi& gl = s_->gl;
+  s_->id_program = link(gl, kVertexShader, kIdFragmentShader);
+  s_->u_id_clip = gl.GetUniformLocation(s_->id_program, "clip_from_object");
+  s_->u_first_id = gl.GetUniformLocation(s_->id_program, "first_id");
+  s_->depth_program = link(gl, kVertexShader, kDepthFragmentShader);
+  s_->u_depth_clip = gl.GetUniformLocation(s_->depth_program, "clip_from_object");
 
   GLint max_rb = 0, max_vp[2] = {0, 0};
-  glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
-  glGetIntegerv(GL_MAX_VIEWPORT_DIMS, max_vp);
+  gl.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_rb);
+  gl.GetIntegerv(GL_MAX_VIEWPORT_DIMS, max_vp);
   s_->max_size = std::min({max_rb, max_vp[0], max_vp[1]});
 
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
+  gl.Enable(GL_DEPTH_TEST);
+  gl.DepthFunc(GL_LESS);
   // Back faces must be seen to detect a camera inside a solid: culled per draw only where that
   // cannot happen (may_cull). Front faces wind clockwise in window coordinates, because image
   // rows run down (see projection()).
-  glDisable(GL_CULL_FACE);
-  glFrontFace(GL_CW);
-  glCullFace(GL_BACK);
-  glDisable(GL_BLEND);
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+  gl.Disable(GL_CULL_FACE);
+  gl.FrontFace(GL_CW);
+  gl.CullFace(GL_BACK);
+  gl.Disable(GL_BLEND);
+  gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+  if (const GLenum err = gl.GetError(); err != GL_NO_ERROR)
     throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " during setup");
-  spdlog::debug("render: OSMesa {} / {}", reinterpret_cast<const char*>(glGetString(GL_VERSION)),
-                reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
 }
 
 GlRenderer::~GlRenderer() {
-  if (s_ == nullptr || s_->context == nullptr) return;
+  if (s_ == nullptr) return;
   try {
-    s_->make_current();
+    s_->context.make_current();
+    const GlApi& gl = s_->gl;
     for (auto& m : s_->meshes) {
-      glDeleteBuffers(1, &m.vbo);
-      glDeleteVertexArrays(1, &m.vao);
+      const GLuint buffers[2] = {m.vbo, m.ebo};
+      gl.DeleteBuffers(2, buffers);
+      gl.DeleteVertexArrays(1, &m.vao);
     }
-    if (s_->fbo != 0) glDeleteFramebuffers(1, &s_->fbo);
-    const GLuint rbs[3] = {s_->color_normal_z, s_->color_label, s_->depth};
-    glDeleteRenderbuffers(3, rbs);
-    glDeleteProgram(s_->program);
-    glDeleteProgram(s_->depth_program);
-  } catch (const std::exception& e) {
-    spdlog::warn("render: cleanup failed: {}", e.what());
+    if (s_->fbo != 0) gl.DeleteFramebuffers(1, &s_->fbo);
+    const GLuint rbs[2] = {s_->color_id, s_->depth};
+    gl.DeleteRenderbuffers(2, rbs);
+    gl.DeleteProgram(s_->id_program);
+    gl.DeleteProgram(s_->depth_program);
+  } catch (const std::exception&) {
+    // The context goes with it; nothing else to free.
   }
 }
 
 int GlRenderer::max_size() const { return s_->max_size; }
 int GlRenderer::mesh_count() const { return static_cast<int>(s_->meshes.size()); }
+RenderBackend GlRenderer::backend() const { return s_->context.backend(); }
+const std::vector<Eigen::Vector4d>& GlRenderer::planes_O(int mesh) const {
+  return s_->meshes.at(static_cast<std::size_t>(mesh)).planes_O;
+}
 
 int GlRenderer::upload(const TriangleMesh& mesh) {
-  s_->make_current();
-  // Flat shading: each triangle gets its own three vertices carrying the face normal.
-  std::vector<float> data;
-  data.reserve(mesh.triangles.size() * 18);
+  s_->context.make_current();
+  const GlApi& gl = s_->gl;
+  std::vector<float> positions;
+  positions.reserve(3 * mesh.vertices.size());
+  for (const auto& p : mesh.vertices)
+    for (int i = 0; i < 3; ++i) positions.push_back(static_cast<float>(p[i]));
+  GpuMesh g;
+  std::vector<GLuint> indices;
+  indices.reserve(3 * mesh.triangles.size());
+  g.planes_O.reserve(mesh.triangles.size());
   for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
     const Eigen::Vector3d n = mesh.face_normal(t);
     if (n.squaredNorm() == 0.0) continue;  // degenerate: covers no pixel anyway
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d& p = mesh.vertices[static_cast<std::size_t>(mesh.triangles[t][k])];
-      for (int i = 0; i < 3; ++i) data.push_back(static_cast<float>(p[i]));
-      for (int i = 0; i < 3; ++i) data.push_back(static_cast<float>(n[i]));
-    }
+    const Eigen::Vector3i& tri = mesh.triangles[t];
+    for (int k = 0; k < 3; ++k) indices.push_back(static_cast<GLuint>(tri[k]));
+    g.planes_O.emplace_back(n.x(), n.y(), n.z(), n.dot(mesh.vertices[static_cast<std::size_t>(tri[0])]));
   }
-  GpuMesh g;
-  g.vertex_count = static_cast<GLsizei>(data.size() / 6);
+  g.index_count = static_cast<GLsizei>(indices.size());
   g.closed = mesh.is_watertight() && mesh.volume() > 0.0;
   g.box_O = mesh.bounding_box();
-  glGenVertexArrays(1, &g.vao);
-  glBindVertexArray(g.vao);
-  glGenBuffers(1, &g.vbo);
-  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
-  glEnableVertexAttribArray(1);
-  glBindVertexArray(0);
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
+  gl.GenVertexArrays(1, &g.vao);
+  gl.BindVertexArray(g.vao);
+  gl.GenBuffers(1, &g.vbo);
+  gl.BindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(positions.size() * sizeof(float)), positions.data(), GL_STATIC_DRAW);
+  gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  gl.EnableVertexAttribArray(0);
+  gl.GenBuffers(1, &g.ebo);
+  gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);  // recorded in the VAO
+  gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(indices.size() * sizeof(GLuint)), indices.data(),
+                GL_STATIC_DRAW);
+  gl.BindVertexArray(0);
+  if (const GLenum err = gl.GetError(); err != GL_NO_ERROR)
     throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while uploading a mesh");
-  s_->meshes.push_back(g);
+  s_->meshes.push_back(std::move(g));
   return static_cast<int>(s_->meshes.size()) - 1;
 }
 
-// Binds the framebuffer for K, keeps clears and fragments inside `r`, clears depth and selects the
-// attachments written; the caller draws with its program and reads back what it needs.
-void GlRenderer::State::begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool colour) {
-  make_current();
+// Binds the framebuffer for K, keeps clears and fragments inside `r`, clears what the pass writes;
+// the caller draws with its program and reads back what it needs.
+void GlRenderer::State::begin_pass(const CameraIntrinsics& K, const PixelRect& r, bool ids) {
+  context.make_current();
   ensure_fbo(K.width, K.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glViewport(0, 0, K.width, K.height);
-  glEnable(GL_SCISSOR_TEST);
-  glScissor(r.x, r.y, r.width, r.height);
-  const GLenum buffers[2] = {static_cast<GLenum>(colour ? GL_COLOR_ATTACHMENT0 : GL_NONE),
-                             static_cast<GLenum>(colour ? GL_COLOR_ATTACHMENT1 : GL_NONE)};
-  glDrawBuffers(2, buffers);
-  if (colour) {
-    const GLfloat zero[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    glClearBufferfv(GL_COLOR, 0, zero);
-    glClearBufferfv(GL_COLOR, 1, zero);
+  gl.BindFramebuffer(GL_FRAMEBUFFER, fbo);
+  gl.Viewport(0, 0, K.width, K.height);
+  gl.Enable(GL_SCISSOR_TEST);
+  gl.Scissor(r.x, r.y, r.width, r.height);
+  const GLenum buffer = ids ? GL_COLOR_ATTACHMENT0 : GL_NONE;
+  gl.DrawBuffers(1, &buffer);
+  if (ids) {
+    const GLuint zero[4] = {0, 0, 0, 0};
+    gl.ClearBufferuiv(GL_COLOR, 0, zero);
   }
-  glClearDepth(1.0);
-  glClear(GL_DEPTH_BUFFER_BIT);
+  gl.ClearDepth(1.0);
+  gl.Clear(GL_DEPTH_BUFFER_BIT);
 }
 
-// Draws every item with back faces culled where may_cull allows; `set_uniforms(g, X_CO)` sets the
-// bound program's per-item uniforms.
+// Draws every item with back faces culled where may_cull allows; `set_uniforms(k, X_CO)` sets the
+// bound program's uniforms for item k.
 template <typename SetUniforms>
 void GlRenderer::State::draw_items(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items,
                                    SetUniforms&& set_uniforms) {
   const Pose X_CW = X_WC.inverse();
-  for (const DrawItem& item : items) {
-    const GpuMesh& g = meshes.at(static_cast<std::size_t>(item.mesh));
-    const Pose X_CO = X_CW * item.X_WO;  // composed in double, converted once by set_uniforms
-    set_culling(may_cull(g, K, X_CO));
-    set_uniforms(item, X_CO);
-    glBindVertexArray(g.vao);
-    glDrawArrays(GL_TRIANGLES, 0, g.vertex_count);
+  static const int exp = getenv("BINPICK_EXP") ? atoi(getenv("BINPICK_EXP")) : 0;
+  if (exp == 3) gl.Enable(GL_RASTERIZER_DISCARD);
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (exp == 1 && k > 0) continue;
+    const GpuMesh& g = meshes.at(static_cast<std::size_t>(items[k].mesh));
+    const Pose X_CO = X_CW * items[k].X_WO;  // composed in double, converted once by set_uniforms
+    set_culling(exp == 2 || may_cull(g, K, X_CO));
+    if (exp == 2) gl.CullFace(GL_FRONT_AND_BACK);
+    set_uniforms(k, X_CO);
+    gl.BindVertexArray(g.vao);
+    gl.DrawElements(GL_TRIANGLES, g.index_count, GL_UNSIGNED_INT, nullptr);
   }
-  glBindVertexArray(0);
-  glDisable(GL_CULL_FACE);
+  gl.BindVertexArray(0);
+  if (exp == 3) gl.Disable(GL_RASTERIZER_DISCARD);
+  if (exp == 2) gl.CullFace(GL_BACK);
 }
 
-namespace {
-void end_pass(const char* what) {
-  glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (const GLenum err = glGetError(); err != GL_NO_ERROR)
-    throw std::runtime_error("render: OpenGL error " + std::to_string(err) + " while " + what);
-}
-}  // namespace
+void GlRenderer::draw_ids(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, IdPass& out) {
+  // Ids are numbered before anything is drawn, so that an overflow throws before GL is touched.
+  out.first_id.resize(items.size() + 1);
+  std::uint64_t next = 1;  // 0 = nothing drawn
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    out.first_id[k] = static_cast<std::uint32_t>(next);
+    next += s_->meshes.at(static_cast<std::size_t>(items[k].mesh)).planes_O.size();
+    if (next > std::numeric_limits<std::uint32_t>::max())
+      throw std::runtime_error("render: more than 2^32 - 2 triangles in one frame");
+  }
+  out.first_id[items.size()] = static_cast<std::uint32_t>(next);
 
-void GlRenderer::draw(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, RawPass& out) {
   const PixelRect r{0, 0, K.width, K.height};
   s_->begin_pass(K, r, true);
-  glUseProgram(s_->program);
+  const GlApi& gl = s_->gl;
+  gl.UseProgram(s_->id_program);
   const Eigen::Matrix4d P = projection(K);
-  s_->draw_items(K, X_WC, items, [&](const DrawItem& item, const Pose& X_CO) {
+  s_->draw_items(K, X_WC, items, [&](std::size_t k, const Pose& X_CO) {
     const Eigen::Matrix4f clip = (P * X_CO.matrix()).cast<float>();
-    const Eigen::Matrix4f camera = X_CO.matrix().cast<float>();
-    glUniformMatrix4fv(s_->u_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
-    glUniformMatrix4fv(s_->u_camera, 1, GL_FALSE, camera.data());
-    glUniform1f(s_->u_label, item.label);
+    gl.UniformMatrix4fv(s_->u_id_clip, 1, GL_FALSE, clip.data());  // Eigen is column-major like GL
+    gl.Uniform1ui(s_->u_first_id, out.first_id[k]);
   });
   out.width = r.width;
   out.height = r.height;
-  const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  out.normal_z.resize(4 * n);
-  glReadBuffer(GL_COLOR_ATTACHMENT0);
-  glReadPixels(r.x, r.y, r.width, r.height, GL_RGBA, GL_FLOAT, out.normal_z.data());
-  out.label.resize(n);
-  glReadBuffer(GL_COLOR_ATTACHMENT1);
-  glReadPixels(r.x, r.y, r.width, r.height, GL_RED, GL_FLOAT, out.label.data());
-  end_pass("rendering");
+  out.id.resize(static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height));
+  gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+  gl.ReadPixels(r.x, r.y, r.width, r.height, GL_RED_INTEGER, GL_UNSIGNED_INT, out.id.data());
+  s_->end_pass("rendering");
 }
 
 void GlRenderer::draw_depth(const CameraIntrinsics& K, const Pose& X_WC, const std::vector<DrawItem>& items, const PixelRect& r,
-                            std::vector<float>& z) {
+                            std::vector<float>& depth) {
+  std::vector<float>& z = depth;
   s_->begin_pass(K, r, false);
-  glUseProgram(s_->depth_program);
+  const GlApi& gl = s_->gl;
+  gl.UseProgram(s_->depth_program);
   const Eigen::Matrix4d P = projection(K);
-  s_->draw_items(K, X_WC, items, [&](const DrawItem&, const Pose& X_CO) {
+  s_->draw_items(K, X_WC, items, [&](std::size_t, const Pose& X_CO) {
     const Eigen::Matrix4f clip = (P * X_CO.matrix()).cast<float>();
-    glUniformMatrix4fv(s_->u_depth_clip, 1, GL_FALSE, clip.data());
+    gl.UniformMatrix4fv(s_->u_depth_clip, 1, GL_FALSE, clip.data());
   });
-  const std::size_t n = static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height);
-  z.resize(n);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(r.x, r.y, r.width, r.height, GL_DEPTH_COMPONENT, GL_FLOAT, z.data());
-  // Window depth d in [0, 1] back to camera z: z_ndc = 2d - 1 = (f + n)/(f - n) - 2fn / ((f - n) z).
-  // With a 32-bit float depth buffer the error is ~z²·6e-8/n: 6 µm at 1 m.
-  const double f = kFar, nr = kNear;
-  for (float& d : z) {
-    const double z_ndc = 2.0 * d - 1.0;
-    d = d < 1.0f ? static_cast<float>(2.0 * f * nr / ((f + nr) - z_ndc * (f - nr))) : 0.0f;
-  }
-  end_pass("rendering depth");
+  z.resize(static_cast<std::size_t>(r.width) * static_cast<std::size_t>(r.height));
+  gl.ReadPixels(r.x, r.y, r.width, r.height, GL_DEPTH_COMPONENT, GL_FLOAT, z.data());
+  s_->end_pass("rendering depth");
 }
 
 }  // namespace binpick::render_detail

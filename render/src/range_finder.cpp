@@ -1,4 +1,5 @@
-// RangeFinder: input checks, the bin mesh, and the conversion of raw GL passes into Frames.
+// RangeFinder: input checks, the bin mesh, the back end choice, and the conversion of the camera
+// pass's triangle ids into Frames (depth and normal from each triangle's plane).
 #include "binpick/render/range_finder.hpp"
 
 #include "binpick/core/error.hpp"
@@ -9,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <string>
@@ -18,7 +20,30 @@ namespace binpick {
 
 using render_detail::DrawItem;
 using render_detail::GlRenderer;
-using render_detail::RawPass;
+using render_detail::IdPass;
+
+const char* to_string(RenderBackend backend) { return backend == RenderBackend::kEgl ? "egl" : "osmesa"; }
+
+bool render_backend_available(RenderBackend backend) {
+#if BINPICK_HAVE_OSMESA
+  return backend == RenderBackend::kOsMesa || backend == RenderBackend::kEgl;
+#else
+  return backend == RenderBackend::kEgl;
+#endif
+}
+
+RenderBackend parse_render_backend(const char* value) {
+  if (value == nullptr || *value == '\0')
+    return render_backend_available(RenderBackend::kOsMesa) ? RenderBackend::kOsMesa : RenderBackend::kEgl;
+  const std::string s(value);
+  const char* const where = "environment variable BINPICK_RENDER_BACKEND: ";
+  if (s != "osmesa" && s != "egl") throw InputError(where + std::string("expected osmesa or egl, got '") + s + "'");
+  const RenderBackend backend = s == "egl" ? RenderBackend::kEgl : RenderBackend::kOsMesa;
+  require_input(render_backend_available(backend), where + s + " is not in this build (built without OSMesa); use egl");
+  return backend;
+}
+
+RenderBackend render_backend_from_environment() { return parse_render_backend(std::getenv("BINPICK_RENDER_BACKEND")); }
 
 TriangleMesh make_bin_mesh(const BinParams& bin) {
   // A mesh bin is drawn as the physics sees it: the scene's mesh, scaled, at X_WB.
@@ -48,7 +73,7 @@ struct RangeFinder::Impl {
   int bin_mesh = -1;
   std::vector<Aabb> boxes;  // per GL mesh, object frame
   bool draw_bin = true;
-  mutable RawPass pass;                        // reused buffers
+  mutable IdPass pass;                         // reused buffers
   mutable render_detail::EmitterView emitter;  // reused emitter buffer
   mutable std::vector<float> lone_z;           // reused lone-object depth
 
@@ -71,7 +96,7 @@ struct RangeFinder::Impl {
   std::vector<DrawItem> items(const std::vector<RenderInstance>& instances, bool with_bin) const {
     std::vector<DrawItem> out;
     out.reserve(instances.size() + 1);
-    if (with_bin) out.push_back({bin_mesh, 0.0f, Pose::Identity()});
+    if (with_bin) out.push_back({bin_mesh, 0, Pose::Identity()});
     for (std::size_t i = 0; i < instances.size(); ++i) {
       const RenderInstance& r = instances[i];
       const std::string where = "render: instance " + std::to_string(i);
@@ -79,7 +104,7 @@ struct RangeFinder::Impl {
                     where + ": mesh index " + std::to_string(r.mesh) + " was not returned by add_mesh");
       require_input(r.label >= 0 && r.label <= 65535, where + ": label must be in 0..65535, got " + std::to_string(r.label));
       require_input(is_valid_pose(r.X_WO), where + ": pose X_WO is not a finite rigid transform: " + to_string(r.X_WO));
-      out.push_back({r.mesh, static_cast<float>(r.label), r.X_WO});
+      out.push_back({r.mesh, r.label, r.X_WO});
     }
     return out;
   }
@@ -116,7 +141,8 @@ void check_camera_pose(const Pose& X_WC) {
 
 }  // namespace
 
-RangeFinder::RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bin) : impl_(std::make_unique<Impl>()) {
+RangeFinder::RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bin, RenderBackend backend)
+    : impl_(std::make_unique<Impl>()) {
   intrinsics.validate("camera.intrinsics");
   // Beyond this the per-frame buffers (~40 bytes a pixel) stop being a camera and become a bug.
   require_input(static_cast<long long>(intrinsics.width) * intrinsics.height <= 8192LL * 8192LL,
@@ -124,7 +150,7 @@ RangeFinder::RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bi
                     " exceeds 64 Mpixel");
   const TriangleMesh bin_mesh = make_bin_mesh(bin);
   impl_->K = intrinsics;
-  impl_->gl = std::make_unique<GlRenderer>(intrinsics.width, intrinsics.height);
+  impl_->gl = std::make_unique<GlRenderer>(intrinsics.width, intrinsics.height, backend);
   require_input(intrinsics.width <= impl_->gl->max_size() && intrinsics.height <= impl_->gl->max_size(),
                 "camera.intrinsics: image of " + std::to_string(intrinsics.width) + "x" + std::to_string(intrinsics.height) +
                     " exceeds the renderer's limit of " + std::to_string(impl_->gl->max_size()) + " pixels a side");
@@ -152,6 +178,7 @@ int RangeFinder::add_mesh(const TriangleMesh& mesh) {
 
 int RangeFinder::mesh_count() const { return impl_->gl->mesh_count() - 1; }
 const CameraIntrinsics& RangeFinder::intrinsics() const { return impl_->K; }
+RenderBackend RangeFinder::backend() const { return impl_->gl->backend(); }
 void RangeFinder::set_draw_bin(bool draw) { impl_->draw_bin = draw; }
 
 Frame RangeFinder::render(const std::vector<RenderInstance>& instances, const Pose& X_WC) const {
@@ -163,26 +190,91 @@ Frame RangeFinder::render(const std::vector<RenderInstance>& instances, const Po
 void RangeFinder::render(const std::vector<RenderInstance>& instances, const Pose& X_WC, Frame& f) const {
   check_camera_pose(X_WC);
   const auto items = impl_->items(instances, impl_->draw_bin);
-  RawPass& pass = impl_->pass;
-  impl_->gl->draw(impl_->K, X_WC, items, pass);
-  const int W = impl_->K.width, H = impl_->K.height;
+  IdPass& pass = impl_->pass;
+  impl_->gl->draw_ids(impl_->K, X_WC, items, pass);
+  const CameraIntrinsics& K = impl_->K;
+  const int W = K.width, H = K.height;
   const std::size_t n = static_cast<std::size_t>(W) * H;
   f.depth.width = f.label.width = W;
   f.depth.height = f.label.height = H;
   f.depth.depth.resize(n);
   f.label.label.resize(n);
   f.normals_C.resize(n);
+
+  // Per item: its rotation and translation in C, and the depth range its bounding box spans, which
+  // bounds the plane depth of a triangle seen almost edge-on.
+  struct ItemInC {
+    Eigen::Matrix3d R_CO;
+    Eigen::Vector3d p_CO;
+    const Eigen::Vector4d* planes_O;
+    std::uint16_t label;
+    double z_min, z_max;
+  };
+  thread_local std::vector<ItemInC> in_C;
+  in_C.resize(items.size());
+  const Pose X_CW = X_WC.inverse();
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    const Pose X_CO = X_CW * items[k].X_WO;
+    const Aabb& box = impl_->boxes[static_cast<std::size_t>(items[k].mesh)];
+    const double z_c = (X_CO * box.center()).z(), r = 0.5 * box.size().norm();
+    in_C[k] = {X_CO.linear(),
+               X_CO.translation(),
+               impl_->gl->planes_O(items[k].mesh).data(),
+               static_cast<std::uint16_t>(items[k].label),
+               z_c - r,
+               z_c + r};
+  }
+
   constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* q = &pass.normal_z[4 * i];
-    const float z = q[3];
-    f.label.label[i] = static_cast<std::uint16_t>(pass.label[i] + 0.5f);  // exact small integers
-    if (z > 0.0f) {
-      f.depth.depth[i] = z;
-      f.normals_C[i] = Eigen::Vector3f(q[0], q[1], q[2]);
-    } else {
-      f.depth.depth[i] = kNaN;
-      f.normals_C[i].setZero();
+  const std::uint32_t* first_id = pass.first_id.data();
+  const std::size_t n_items = items.size();
+  const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
+  std::size_t k = 0;  // the item of the last run: neighbouring runs are mostly the same object
+  for (int v = 0; v < H; ++v) {
+    const double ry = (v - K.cy) * inv_fy;
+    const std::size_t row = static_cast<std::size_t>(v) * W;
+    const std::uint32_t* ids = pass.id.data() + row;
+    float* depth = f.depth.depth.data() + row;
+    std::uint16_t* label = f.label.label.data() + row;
+    Eigen::Vector3f* normal = f.normals_C.data() + row;
+    // One run of pixels that see the same triangle (or nothing) at a time: its plane in C once.
+    for (int u0 = 0; u0 < W;) {
+      const std::uint32_t id = ids[u0];
+      int u1 = u0 + 1;
+      while (u1 < W && ids[u1] == id) ++u1;
+      if (id == 0) {
+        std::fill(depth + u0, depth + u1, kNaN);
+        std::fill(label + u0, label + u1, std::uint16_t{0});
+        std::fill(normal + u0, normal + u1, Eigen::Vector3f::Zero());
+        u0 = u1;
+        continue;
+      }
+      if (!(id >= first_id[k] && id < first_id[k + 1]))
+        k = static_cast<std::size_t>(std::upper_bound(first_id, first_id + n_items + 1, id) - first_id) - 1;
+      const ItemInC& it = in_C[k];
+      const Eigen::Vector4d& plane = it.planes_O[id - first_id[k]];
+      const Eigen::Vector3d n_C = it.R_CO * plane.head<3>();
+      const double w_C = plane[3] + n_C.dot(it.p_CO);
+      std::fill(label + u0, label + u1, it.label);
+      // The ray through pixel u is (rx, ry, 1) with rx = (u - cx)/fx; it meets n·p = w at
+      // z = w / (n·ray), and n·ray is affine in u. n·ray >= 0 everywhere on a back face, whose
+      // pixels show the camera inside a solid.
+      const double a = n_C.y() * ry + n_C.z() - n_C.x() * K.cx * inv_fx, b = n_C.x() * inv_fx;
+      const double z_lo = std::max(it.z_min, render_detail::kNear), z_hi = it.z_max;
+      if (a + b * u0 < 0.0 && a + b * (u1 - 1) < 0.0) {
+        const Eigen::Vector3f n_f = n_C.cast<float>();
+        for (int u = u0; u < u1; ++u) depth[u] = static_cast<float>(std::min(std::max(w_C / (a + b * u), z_lo), z_hi));
+        std::fill(normal + u0, normal + u1, n_f);
+      } else {
+        const Eigen::Vector3f n_f = n_C.cast<float>();
+        for (int u = u0; u < u1; ++u) {
+          const double n_ray = a + b * u;
+          const bool front = n_ray < 0.0;
+          depth[u] = front ? static_cast<float>(std::min(std::max(w_C / n_ray, z_lo), z_hi)) : kNaN;
+          normal[u] = front ? n_f : Eigen::Vector3f::Zero();
+        }
+      }
+      u0 = u1;
     }
   }
 }
@@ -212,7 +304,7 @@ void RangeFinder::sense(const Frame& ideal, const std::vector<RenderInstance>& i
       Pose X_CE = Pose::Identity();
       X_CE.translation() = params.emitter_offset_C;
       const auto items = impl_->items(instances, impl_->draw_bin);
-      impl_->gl->draw_depth(*E, X_WC * X_CE, items, render_detail::PixelRect{0, 0, E->width, E->height}, emitter.z);
+      impl_->gl->draw_depth(*E, X_WC * X_CE, items, render_detail::PixelRect{0, 0, E->width, E->height}, emitter.depth);
       emitter.K = *E;
       have_emitter = true;
     }
@@ -244,13 +336,13 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
     Eigen::Map<Eigen::Vector3d>(key.X_CO + 9) = X_CO.translation();
     auto cached = impl_->alone_pixels.find(key);
     if (cached == impl_->alone_pixels.end()) {
-      // Alone, every drawn pixel (z != 0) is this instance, whatever its label.
+      // Alone, every drawn pixel (window depth below 1) is this instance, whatever its label.
       std::size_t count = 0;
       const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_CO, impl_->K);
       if (rect.width > 0 && rect.height > 0) {  // else entirely outside the image
         std::vector<float>& z = impl_->lone_z;
         impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);
-        for (const float zi : z) count += (zi != 0.0f) ? 1 : 0;
+        for (const float d : z) count += (d < 1.0f) ? 1 : 0;
       }
       if (impl_->alone_pixels.size() >= Impl::kMaxAloneEntries) impl_->alone_pixels.clear();
       cached = impl_->alone_pixels.emplace(key, count).first;

@@ -1,10 +1,12 @@
-// The sensor model. Every random draw happens in a fixed pixel order and only for effects that
-// are on, so one Rng state gives one image. Angles are compared through cosines where possible:
-// acos per pixel would cost more than the whole rest of the loop.
+// The sensor model. Every random draw is keyed by (frame key, pixel) (noise_stream.hpp), so a pixel's
+// noise does not depend on which other pixels are drawn or in which order. Angles are compared
+// through cosines where possible; the grazing ramp's angle comes from a polynomial arccosine.
 #include "sensor_model.hpp"
 
 #include "binpick/core/error.hpp"
 #include "gl_renderer.hpp"
+#include "noise_stream.hpp"
+#include "sensor_geometry.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -60,173 +62,62 @@ void validate_sensor_params(const SensorParams& p) {
 namespace render_detail {
 namespace {
 
-/// Ziggurat tables (Marsaglia & Tsang 2000, 128 layers), computed once.
-struct ZigguratTables {
-  std::uint32_t k[128];
-  double w[128];
-  double f[128];
-  ZigguratTables() {
-    constexpr double m1 = 2147483648.0;  // 2^31
-    double dn = 3.442619855899, tn = dn;
-    constexpr double vn = 9.91256303526217e-3;
-    const double q = vn / std::exp(-0.5 * dn * dn);
-    k[0] = static_cast<std::uint32_t>((dn / q) * m1);
-    k[1] = 0;
-    w[0] = q / m1;
-    w[127] = dn / m1;
-    f[0] = 1.0;
-    f[127] = std::exp(-0.5 * dn * dn);
-    for (int i = 126; i >= 1; --i) {
-      dn = std::sqrt(-2.0 * std::log(vn / dn + std::exp(-0.5 * dn * dn)));
-      k[i + 1] = static_cast<std::uint32_t>((dn / tn) * m1);
-      tn = dn;
-      f[i] = std::exp(-0.5 * dn * dn);
-      w[i] = dn / m1;
-    }
-  }
-};
-
-/// The per-row stream: SplitMix64 (Steele, Lea, Flood 2014). One add and three xor-shift-multiplies
-/// per 64-bit draw, passes BigCrush, and a row needs ~2 000 draws: the Mersenne Twister's 2.5 KB
-/// state would cost more to seed and refill than the row's noise itself.
-class RowRng {
- public:
-  explicit RowRng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t operator()() {
-    std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    return z ^ (z >> 31);
-  }
-
- private:
-  std::uint64_t state_;
-};
-
-inline double uniform01(RowRng& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
-
-/// Standard normals by the ziggurat method on the raw 64-bit draws: ~98.8 % of values cost one draw
-/// and a multiply, against a log, a sqrt and a division per value for Box-Muller or polar; with three
-/// normals per pixel this is most of the sensor loop. The layer index and the value come from
-/// different bits of the draw (avoids the correlation of the original 32-bit version). Portable:
-/// only integer draws, uniform01 and libm.
-class Normals {
- public:
-  explicit Normals(RowRng& rng) : rng_(rng) {}
-  double next() {
-    for (;;) {
-      const std::uint64_t bits = rng_();
-      const int iz = static_cast<int>(bits & 127u);
-      const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(bits >> 32));
-      const std::uint32_t mag =
-          hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz)) : static_cast<std::uint32_t>(hz);
-      const double x = hz * t_.w[iz];
-      if (mag < t_.k[iz]) return x;
-      if (iz == 0) {  // the tail beyond r
-        constexpr double r = 3.442619855899;
-        double a = 0, b = 0;
-        do {
-          a = -std::log(1.0 - uniform01(rng_)) / r;
-          b = -std::log(1.0 - uniform01(rng_));
-        } while (b + b < a * a);
-        return hz > 0 ? r + a : -r - a;
-      }
-      if (t_.f[iz] + uniform01(rng_) * (t_.f[iz - 1] - t_.f[iz]) < std::exp(-0.5 * x * x)) return x;
-    }
-  }
-
- private:
-  static inline const ZigguratTables t_{};
-  RowRng& rng_;
-};
-
-/// Number of pixels to skip before the next outlier (geometric distribution).
-std::size_t outlier_skip(RowRng& rng, double rate) {
-  if (rate >= 1.0) return 0;
-  const double u = uniform01(rng);  // in [0, 1)
-  const double k = std::floor(std::log1p(-u) / std::log1p(-rate));
-  return k > 1e15 ? static_cast<std::size_t>(1e15) : static_cast<std::size_t>(k);
-}
-
-// Inline floor/round: std::lround and std::round are out-of-line libm calls, measurable at 300k pixels.
-inline long floor_to_long(double x) {
-  const long r = static_cast<long>(x);
-  return (x < static_cast<double>(r)) ? r - 1 : r;
-}
-inline long round_to_long(double x) { return floor_to_long(x + 0.5); }
-
-/// Per-row values handed from one pass of the sensor loop to the next.
+/// Per-row values handed from one pass of the sensor loop to the next, padded to whole lanes.
 struct RowBuffers {
-  std::vector<double> su, sv, z, keep, cos_c;
+  std::vector<std::uint32_t> w0, w1, w2, w3;  // the pixels' Philox words: jitter u, jitter v, axial, grazing
+  std::vector<float> su, sv, z, keep, cos_c, bias, out;
+  int padded = 0;
   void resize(int w) {
-    for (auto* b : {&su, &sv, &z, &keep, &cos_c}) b->resize(static_cast<std::size_t>(w));
+    padded = (w + 7) / 8 * 8;
+    for (auto* b : {&w0, &w1, &w2, &w3}) b->resize(static_cast<std::size_t>(padded));
+    for (auto* b : {&su, &sv, &z, &keep, &cos_c, &bias, &out}) b->resize(static_cast<std::size_t>(padded));
   }
 };
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// Pixels with a 4-neighbour more than `jump` away in depth (both sides of every jump), as 0/1.
+/// NaN compares false, so pixels without depth mark nothing. Written without branches so the
+/// compiler vectorizes the loops.
 void mark_edges(const DepthImage& d, double jump, std::vector<std::uint8_t>& edge) {
   const int W = d.width, H = d.height;
-  edge.assign(static_cast<std::size_t>(W) * H, 0);
+  edge.resize(static_cast<std::size_t>(W) * H);
   const float* z = d.depth.data();
-  const auto far_apart = [jump](float a, float b) {
-    return std::isfinite(a) && std::isfinite(b) && std::abs(static_cast<double>(a) - static_cast<double>(b)) > jump;
-  };
+  thread_local std::vector<std::uint8_t> right, down, down_above;  // jump to the right / below this pixel
+  right.assign(static_cast<std::size_t>(W) + 1, 0);                // right[u + 1] is pixel u's
+  down.assign(static_cast<std::size_t>(W), 0);
+  down_above.assign(static_cast<std::size_t>(W), 0);
   for (int v = 0; v < H; ++v) {
-    const std::size_t row = static_cast<std::size_t>(v) * W;
+    const float* row = z + static_cast<std::size_t>(v) * W;
     for (int u = 0; u + 1 < W; ++u)
-      if (far_apart(z[row + u], z[row + u + 1])) edge[row + u] = edge[row + u + 1] = 1;
-    if (v + 1 < H)
+      right[u + 1] = std::abs(static_cast<double>(row[u]) - static_cast<double>(row[u + 1])) > jump ? 1 : 0;
+    if (v + 1 < H) {
       for (int u = 0; u < W; ++u)
-        if (far_apart(z[row + u], z[row + W + u])) edge[row + u] = edge[row + W + u] = 1;
+        down[u] = std::abs(static_cast<double>(row[u]) - static_cast<double>(row[u + W])) > jump ? 1 : 0;
+    } else {
+      std::fill(down.begin(), down.end(), std::uint8_t{0});
+    }
+    std::uint8_t* e = edge.data() + static_cast<std::size_t>(v) * W;
+    // right[u] is the jump between u - 1 and u (0 for u = 0), right[u + 1] the one between u and u + 1.
+    right[W] = 0;
+    for (int u = 0; u < W; ++u) e[u] = right[u] | right[u + 1] | down[u] | down_above[u];
+    std::swap(down, down_above);
   }
 }
 
 }  // namespace
-
-double grazing_drop_probability(double theta, double start, double end) {
-  if (theta <= start) return 0.0;
-  if (theta >= end) return 1.0;
-  return (theta - start) / (end - start);
-}
-
-double axial_sigma(const SensorParams& params, double z, double theta, double f_px) {
-  if (params.nguyen_model) {
-    // Nguyen, Izadi, Lovell 2012 (Kinect v1), z in m, theta in rad.
-    const double t = std::min(theta, 1.55);
-    const double a = t / (M_PI / 2 - t);
-    return 0.0012 + 0.0019 * (z - 0.4) * (z - 0.4) + 0.0001 / std::sqrt(z) * a * a;
-  }
-  return z * z * params.sigma_disparity / (f_px * params.emitter_offset_C.norm());
-}
 
 std::optional<CameraIntrinsics> emitter_intrinsics_covering(const Frame& ideal, const CameraIntrinsics& K,
                                                             const Eigen::Vector3d& e_C, int max_size) {
   // The projector's field of view is limited to +-76° (tan = 4): a point nearly beside the emitter
   // would otherwise force a huge, coarse emitter image for everything else.
   constexpr double kMaxTan = 4.0;
-  double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
+  const float inf = std::numeric_limits<float>::infinity();
+  float bounds[4] = {inf, -inf, inf, -inf};
   const DepthImage& d = ideal.depth;
-  const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
-  for (int v = 0; v < d.height; ++v) {
-    const double ry = (v - K.cy) * inv_fy;
-    const float* z_row = d.depth.data() + static_cast<std::size_t>(v) * d.width;
-    for (int u = 0; u < d.width; ++u) {
-      const double z = z_row[u];
-      if (!std::isfinite(z)) continue;
-      // The point in the emitter frame: the camera ray (rx, ry, 1) times z, minus the offset.
-      const double qz = z - e_C.z();
-      if (qz <= kNear) continue;
-      const double inv_qz = 1.0 / qz;
-      const double x = ((u - K.cx) * inv_fx * z - e_C.x()) * inv_qz, y = (ry * z - e_C.y()) * inv_qz;
-      if (std::abs(x) > kMaxTan || std::abs(y) > kMaxTan) continue;  // outside the emitter's field
-      xmin = std::min(xmin, x);
-      xmax = std::max(xmax, x);
-      ymin = std::min(ymin, y);
-      ymax = std::max(ymax, y);
-    }
-  }
+  for (int v = 0; v < d.height; ++v)
+    row_emitter_bounds(d.depth.data() + static_cast<std::size_t>(v) * d.width, d.width, static_cast<float>((v - K.cy) / K.fy),
+                       static_cast<float>(K.cx), static_cast<float>(1.0 / K.fx), static_cast<float>(e_C.x()),
+                       static_cast<float>(e_C.y()), static_cast<float>(e_C.z()), static_cast<float>(kMaxTan), bounds);
+  const double xmin = bounds[0], xmax = bounds[1], ymin = bounds[2], ymax = bounds[3];
   if (!(xmin <= xmax)) return std::nullopt;
   // Lateral jitter can move a sample a few pixels: keep a margin.
   constexpr double kMarginPx = 8.0;
@@ -258,178 +149,108 @@ void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const Sen
   const std::size_t n_px = static_cast<std::size_t>(W) * H;
   out.width = W;
   out.height = H;
-  out.depth.assign(n_px, std::numeric_limits<float>::quiet_NaN());
-  // One stream per row, seeded from a single draw of the caller's generator: the image depends only
-  // on that draw, and rows can be processed in any order (or in parallel) with identical results.
-  const std::uint64_t base_seed = rng();
+  out.depth.resize(n_px);  // every row is written below
+  // One draw of the caller's generator keys every draw of the image.
+  const std::uint64_t seed = rng();
+  const NoiseKey key{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32)};
   const double inv_fx = 1.0 / K.fx, inv_fy = 1.0 / K.fy;
   const double axial_k =
       params.axial_noise && !params.nguyen_model ? params.sigma_disparity / (K.fx * params.emitter_offset_C.norm()) : 0.0;
   const double inv_step = params.quantization ? 1.0 / params.quantization_step : 0.0;
-  const Eigen::Vector3d e_C = params.emitter_offset_C;
-  const bool need_emitter_angle = params.grazing_dropout || params.specular || params.shadow;
-  const double cos_start = params.grazing_dropout ? std::cos(params.grazing_start) : -1.0;
-  const double cos_cone = params.specular ? std::cos(params.specular_cone) : 2.0;
   const bool outliers = params.outlier_rate > 0.0;  // independent of `specular` (kinect-like uses it alone)
   const bool jitter = params.lateral_noise && params.sigma_lateral_px > 0.0;
-  // Any depth jump beyond this is a different surface: never interpolate across it.
-  const double interp_jump = params.edge_holes ? params.edge_jump : 0.01;
-  const double inv_efx = emitter ? 1.0 / emitter->K.fx : 0.0, inv_efy = emitter ? 1.0 / emitter->K.fy : 0.0;
+  const bool pixel_draws = jitter || params.axial_noise || params.grazing_dropout;
 
-  // Per image, once: 1/z (interpolated below instead of four divisions a pixel) and the edge mask.
-  thread_local std::vector<double> inv_z;
   thread_local std::vector<std::uint8_t> edge;
-  if (jitter) {
-    inv_z.resize(n_px);
-    for (std::size_t i = 0; i < n_px; ++i) inv_z[i] = 1.0 / static_cast<double>(d.depth[i]);
-  }
   if (params.edge_holes) mark_edges(d, params.edge_jump, edge);
 
-  // A row is done in three passes. Each pass is a short loop whose pixels do not wait on each
-  // other, so the divisions and square roots of neighbouring pixels overlap; one long pass per
-  // pixel spent most of its time waiting on them. The jitter has its own stream, so the geometry
-  // pass needs no random draws; the last pass draws, in pixel order, what is left.
+  GeometryArgs g;
+  g.width = W;
+  g.height = H;
+  g.depth = d.depth.data();
+  g.normals = ideal.normals_C.empty() ? nullptr : ideal.normals_C.front().data();
+  g.edge = params.edge_holes ? edge.data() : nullptr;
+  g.cx = static_cast<float>(K.cx);
+  g.cy = static_cast<float>(K.cy);
+  g.inv_fx = static_cast<float>(inv_fx);
+  g.inv_fy = static_cast<float>(inv_fy);
+  g.jitter = jitter;
+  // Any depth jump beyond this is a different surface: never extrapolate across it.
+  g.interp_jump = static_cast<float>(params.edge_holes ? params.edge_jump : 0.01);
+  g.emitter_angle = params.grazing_dropout || params.specular || params.shadow;
+  g.ex = static_cast<float>(params.emitter_offset_C.x());
+  g.ey = static_cast<float>(params.emitter_offset_C.y());
+  g.ez = static_cast<float>(params.emitter_offset_C.z());
+  g.shadow = params.shadow;
+  if (params.shadow && emitter != nullptr) {
+    const CameraIntrinsics& E = emitter->K;
+    g.emitter_depth = emitter->depth.data();
+    g.emitter_width = E.width;
+    g.emitter_height = E.height;
+    g.efx = static_cast<float>(E.fx);
+    g.efy = static_cast<float>(E.fy);
+    g.ecx = static_cast<float>(E.cx);
+    g.ecy = static_cast<float>(E.cy);
+    g.inv_efx = static_cast<float>(1.0 / E.fx);
+    g.inv_efy = static_cast<float>(1.0 / E.fy);
+    g.shadow_tolerance = static_cast<float>(params.shadow_tolerance);
+  }
+  g.grazing = params.grazing_dropout;
+  if (g.grazing) {
+    const double c = std::cos(params.grazing_start);
+    g.cos2_start = static_cast<float>(c * c);
+    g.grazing_start = static_cast<float>(params.grazing_start);
+    g.grazing_end = static_cast<float>(params.grazing_end);
+  }
+  g.specular = params.specular;
+  if (g.specular) {
+    const double c = std::cos(params.specular_cone);
+    g.cos2_cone = static_cast<float>(c * c);
+  }
+  g.cos_c = params.nguyen_model;
+
+  NoiseArgs na;
+  na.width = W;
+  na.key = key;
+  na.sigma_lateral = jitter ? static_cast<float>(params.sigma_lateral_px) : 0.0f;
+  na.axial = params.axial_noise;
+  na.nguyen = params.nguyen_model;
+  na.axial_k = static_cast<float>(axial_k);
+  na.grazing = params.grazing_dropout;
+  na.outlier_bias = static_cast<float>(params.outlier_bias);
+  na.quantization = params.quantization;
+  na.step = static_cast<float>(params.quantization ? params.quantization_step : 0.0);
+  na.inv_step = static_cast<float>(inv_step);
+
+  // A row is done in three passes over vector lanes: the jitter, the geometry (everything that
+  // needs no draw) and the remaining draws.
   thread_local RowBuffers row;
   row.resize(W);
   for (int v = 0; v < H; ++v) {
-    // --- pass 1: where each pixel's ray lands, jittered
-    if (jitter) {
-      RowRng jitter_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-jitter"));
-      Normals jitter_normals(jitter_rng);
-      for (int u = 0; u < W; ++u) {
-        row.su[u] = u + params.sigma_lateral_px * jitter_normals.next();
-        row.sv[u] = v + params.sigma_lateral_px * jitter_normals.next();
+    const std::uint32_t first = static_cast<std::uint32_t>(v) * static_cast<std::uint32_t>(W);
+    na.first = first;
+    // Padding lanes get the words of the next row's first pixels; their results are never used.
+    if (pixel_draws)
+      philox_pixel_words(key, NoiseDomain::kPixel, first, row.padded, row.w0.data(), row.w1.data(), row.w2.data(), row.w3.data());
+    row_jitter(na, v, row.padded, row.w0.data(), row.w1.data(), row.su.data(), row.sv.data());
+    row_geometry(g, row.padded, row.su.data(), row.sv.data(), row.z.data(), row.keep.data(), row.cos_c.data());
+    // Outlier positions are drawn for the whole row, so whether a pixel is one does not depend on
+    // its neighbours' survival.
+    const float* bias = nullptr;
+    if (outliers) {
+      std::fill(row.bias.begin(), row.bias.end(), 0.0f);
+      RowOutliers row_outliers(key, static_cast<std::uint32_t>(v), params.outlier_rate);
+      while (row_outliers.next_column() < W) {
+        const long u = row_outliers.next_column();
+        row.bias[static_cast<std::size_t>(u)] = static_cast<float>(row_outliers.take_bias());
       }
-    } else {
-      for (int u = 0; u < W; ++u) {
-        row.su[u] = u;
-        row.sv[u] = v;
-      }
+      bias = row.bias.data();
     }
-
-    // --- pass 2: depth, angles, shadow and specular: everything that needs no draw. A pixel
-    // dropped here gets NaN; `keep` is its survival probability under grazing dropout.
-    for (int u = 0; u < W; ++u) {
-      row.z[u] = kNaN;
-      const double su = row.su[u], sv = row.sv[u];
-      const int iu = static_cast<int>(round_to_long(su)), iv = static_cast<int>(round_to_long(sv));
-      if (iu < 0 || iv < 0 || iu >= W || iv >= H) continue;
-      const std::size_t i_near = static_cast<std::size_t>(iv) * W + iu;
-      const float z_nearest = d.depth[i_near];
-      if (!std::isfinite(z_nearest)) continue;
-      if (params.edge_holes && edge[i_near]) continue;
-      const double rx = (su - K.cx) * inv_fx, ry = (sv - K.cy) * inv_fy;  // the ray, z = 1
-      const double r2 = rx * rx + ry * ry + 1.0;
-      double z = z_nearest;
-      if (jitter) {
-        // 1/z is affine in (u, v) on a plane, so interpolating it is exact on flat faces.
-        const int u0 = static_cast<int>(floor_to_long(su)), v0 = static_cast<int>(floor_to_long(sv));
-        if (u0 >= 0 && v0 >= 0 && u0 + 1 < W && v0 + 1 < H) {
-          const std::size_t i00 = static_cast<std::size_t>(v0) * W + u0;
-          const float z00 = d.depth[i00], z10 = d.depth[i00 + 1], z01 = d.depth[i00 + W], z11 = d.depth[i00 + W + 1];
-          if (std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11) &&
-              std::max(std::max(z00, z10), std::max(z01, z11)) - std::min(std::min(z00, z10), std::min(z01, z11)) < interp_jump) {
-            const double a = su - u0, b = sv - v0;
-            const double top = inv_z[i00] + a * (inv_z[i00 + 1] - inv_z[i00]);
-            const double bottom = inv_z[i00 + W] + a * (inv_z[i00 + W + 1] - inv_z[i00 + W]);
-            z = 1.0 / (top + b * (bottom - top));
-          }
-        }
-      }
-
-      const Eigen::Vector3f& nf = ideal.normals_C[i_near];
-      const double nx = nf.x(), ny = nf.y(), nz = nf.z();
-      const double px = rx * z, py = ry * z, pz = z;
-      // The angles to the camera and to the emitter stay unnormalized: cos_c = n_c / |r| and
-      // cos_e = n_w / |w|. Every test below compares squares instead, with no square root or
-      // division; only the grazing ramp normalizes, for its acos.
-      const double n_c = -(nx * rx + ny * ry + nz);
-      double wx = 0.0, wy = 0.0, wz = 0.0, n_w = 1.0, w2 = 1.0;  // w: from the point to the emitter
-      if (need_emitter_angle) {
-        wx = e_C.x() - px;
-        wy = e_C.y() - py;
-        wz = e_C.z() - pz;
-        w2 = wx * wx + wy * wy + wz * wz;
-        n_w = nx * wx + ny * wy + nz * wz;
-      }
-
-      if (params.shadow) {
-        if (n_w <= 0.0 || emitter == nullptr) continue;                        // faces away from the emitter
-        const double qx = px - e_C.x(), qy = py - e_C.y(), qz = pz - e_C.z();  // p in the emitter frame
-        if (qz <= kNear) continue;
-        const CameraIntrinsics& E = emitter->K;
-        const double inv_qz = 1.0 / qz;
-        const double qu_f = E.fx * qx * inv_qz + E.cx, qv_f = E.fy * qy * inv_qz + E.cy;
-        if (!(std::abs(qu_f) < 1e9 && std::abs(qv_f) < 1e9)) continue;  // keeps the integer cast defined
-        const long qu = round_to_long(qu_f), qv = round_to_long(qv_f);
-        if (qu < 0 || qv < 0 || qu >= E.width || qv >= E.height) continue;
-        const float ez = emitter->z[static_cast<std::size_t>(qv) * E.width + qu];
-        if (!(ez > 0.0f)) continue;
-        // Compare against this surface's plane through the emitter pixel centre: a slanted face
-        // changes depth within one emitter pixel by more than the tolerance.
-        // That depth is t = num / den; the tests on it are multiplied through by |den|.
-        const double erx = (qu - E.cx) * inv_efx, ery = (qv - E.cy) * inv_efy;
-        const double den = nx * erx + ny * ery + nz;
-        const double limit = ez + params.shadow_tolerance;
-        const double t_num = den < 0.0 ? -(nx * qx + ny * qy + nz * qz) : nx * qx + ny * qy + nz * qz, t_den = std::abs(den);
-        const bool on_plane = t_den > 1e-9 && t_num > 0.0 && std::abs(t_num - qz * t_den) < 0.05 * qz * t_den;
-        if (on_plane ? t_num > limit * t_den : qz > limit) continue;
-      }
-
-      double keep = 1.0;
-      // cos = dot / sqrt(len2) below c (>= 0 here: grazing_start <= pi/2).
-      const auto below = [](double dot, double len2, double c) { return dot < 0.0 || dot * dot < c * c * len2; };
-      const bool grazing_c = params.grazing_dropout && below(n_c, r2, cos_start);
-      const bool grazing_e = params.grazing_dropout && below(n_w, w2, cos_start);
-      if (grazing_c || grazing_e) {
-        // acos only where the ramp can be non-zero (cos below cos(grazing_start)).
-        const double pc = grazing_c ? grazing_drop_probability(std::acos(std::clamp(n_c / std::sqrt(r2), -1.0, 1.0)),
-                                                               params.grazing_start, params.grazing_end)
-                                    : 0.0;
-        const double pe = grazing_e ? grazing_drop_probability(std::acos(std::clamp(n_w / std::sqrt(w2), -1.0, 1.0)),
-                                                               params.grazing_start, params.grazing_end)
-                                    : 0.0;
-        keep = (1.0 - pc) * (1.0 - pe);
-        if (keep <= 0.0) continue;
-      }
-
-      if (params.specular) {
-        // Mirror of the emitter ray e = w/|w| about the normal, m = -e + 2 (e.n) n, against the direction
-        // to the camera c = -r/|r|: m.c = -e.c + 2 cos_e cos_c, here times |w| |r| (both positive),
-        // against cos_cone >= 0. Near the camera direction the spot saturates.
-        const double m_c = wx * rx + wy * ry + wz + 2.0 * n_w * n_c;
-        if (m_c > 0.0 && m_c * m_c > cos_cone * cos_cone * w2 * r2) continue;
-      }
-      row.z[u] = z;
-      row.keep[u] = keep;
-      if (params.nguyen_model) row.cos_c[u] = n_c / std::sqrt(r2);
-    }
-
-    // --- pass 3: the draws, in pixel order: grazing dropout, axial noise, outliers
-    RowRng row_rng(derive_seed(base_seed, static_cast<std::uint64_t>(v), "sensor-row"));
-    Normals normals(row_rng);
-    std::size_t skip = outliers ? outlier_skip(row_rng, params.outlier_rate) : 0;
-    float* out_row = out.depth.data() + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u < W; ++u) {
-      double z = row.z[u];
-      if (std::isnan(z)) continue;
-      if (row.keep[u] < 1.0 && uniform01(row_rng) >= row.keep[u]) continue;
-      if (params.axial_noise) {
-        const double sigma =
-            params.nguyen_model ? axial_sigma(params, z, std::acos(std::clamp(row.cos_c[u], 0.0, 1.0)), K.fx) : axial_k * z * z;
-        z += sigma * normals.next();
-      }
-      if (outliers) {
-        if (skip == 0) {
-          z += params.outlier_bias * (0.5 + uniform01(row_rng));
-          skip = outlier_skip(row_rng, params.outlier_rate);
-        } else {
-          --skip;
-        }
-      }
-      if (params.quantization) z = static_cast<double>(round_to_long(z * inv_step)) * params.quantization_step;
-      if (z > kNear) out_row[u] = static_cast<float>(z);
-    }
+    // Straight into the image when rows are whole lanes; otherwise through the padded row.
+    float* dst = row.padded == W ? out.depth.data() + first : row.out.data();
+    row_noise(na, row.padded, row.z.data(), row.keep.data(), row.cos_c.data(), row.w2.data(), row.w3.data(), bias, dst);
+    if (dst != out.depth.data() + first)
+      std::copy(row.out.begin(), row.out.begin() + W, out.depth.begin() + static_cast<std::ptrdiff_t>(first));
   }
 }
 

@@ -12,11 +12,11 @@
 
 namespace binpick::render_detail {
 
-/// The emitter's view: a pinhole at e_C with the camera's orientation, and its z-depth per pixel
-/// (emitter frame; 0 = nothing, i.e. not lit).
+/// The emitter's view: a pinhole at e_C with the camera's orientation, and its z-buffer's window
+/// depth per pixel (1 = nothing, i.e. not lit; emitter-frame z = z_from_window_depth).
 struct EmitterView {
   CameraIntrinsics K;
-  std::vector<float> z;
+  std::vector<float> depth;
 };
 
 /// Intrinsics for the emitter pass that cover every valid point of `ideal` (as seen from the
@@ -32,11 +32,5 @@ DepthImage apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, con
 /// The same into `out`, reusing its storage.
 void apply_sensor_model(const Frame& ideal, const CameraIntrinsics& K, const SensorParams& params, const EmitterView* emitter,
                         Rng& rng, DepthImage& out);
-
-/// Drop probability of the grazing ramp at incidence angle theta (0 below start, 1 above end, linear between).
-double grazing_drop_probability(double theta, double start, double end);
-
-/// Axial standard deviation (m) at z-depth z and incidence angle theta at the camera.
-double axial_sigma(const SensorParams& params, double z, double theta, double f_px);
 
 }  // namespace binpick::render_detail

@@ -1,5 +1,6 @@
-// Ideal rendering: exact depth on planes, back-projection onto meshes, labels, visibility, and
-// the defined behaviour for empty scenes, bad intrinsics, bad instances and a camera inside a solid.
+// Ideal rendering: exact depth on planes, back-projection onto meshes, labels, visibility, the
+// defined behaviour for empty scenes, bad intrinsics, bad instances and a camera inside a solid,
+// and the two GL back ends (OSMesa, EGL) giving the same images.
 #include "binpick/render/range_finder.hpp"
 
 #include "binpick/core/error.hpp"
@@ -352,6 +353,93 @@ TEST(RangeFinder, CullingBackFacesOfClosedMeshesChangesNoPixel) {
   const auto va = culled.visibility(a, inst, X_WC), vb = full.visibility(b, inst, X_WC);
   for (std::size_t i = 0; i < inst.size(); ++i) EXPECT_EQ(va[i].unoccluded_pixels, vb[i].unoccluded_pixels) << i;
   EXPECT_GT(a.depth.valid_count(), 1000u);
+}
+
+// The bin and twelve boxes and castings at varied poses, some touching, one near the camera.
+std::vector<RenderInstance> varied_scene(RangeFinder& rf) {
+  const int box = rf.add_mesh(make_box_mesh({0.04, 0.03, 0.02}));
+  const int casting = rf.add_mesh(load_mesh(std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.stl"));
+  std::vector<RenderInstance> inst;
+  for (int i = 0; i < 12; ++i) {
+    const double a = 0.7 * i;
+    inst.push_back({i % 2 ? box : casting, i + 1,
+                    pose_from_xyz_rpy({0.12 * std::cos(a), 0.09 * std::sin(a), 0.03 + 0.01 * i}, {a, 0.5 * a, 1.3 * a})});
+  }
+  return inst;
+}
+
+TEST(RangeFinder, EglAndOsMesaBackEndsGiveTheSameImages) {
+  if (!render_backend_available(RenderBackend::kOsMesa)) GTEST_SKIP() << "this build has no OSMesa back end to compare with";
+  RangeFinder osmesa(default_intrinsics(), BinParams{}, RenderBackend::kOsMesa);
+  RangeFinder egl(default_intrinsics(), BinParams{}, RenderBackend::kEgl);
+  EXPECT_EQ(osmesa.backend(), RenderBackend::kOsMesa);
+  EXPECT_EQ(egl.backend(), RenderBackend::kEgl);
+  const std::vector<RenderInstance> inst = varied_scene(osmesa);
+  ASSERT_EQ(varied_scene(egl).size(), inst.size());
+  const Pose X_WC = camera_above(1.0);
+  const Frame a = osmesa.render(inst, X_WC), b = egl.render(inst, X_WC);
+  std::size_t both = 0, only_one = 0;
+  double max_diff = 0.0;
+  for (std::size_t i = 0; i < a.depth.depth.size(); ++i) {
+    const bool va = std::isfinite(a.depth.depth[i]), vb = std::isfinite(b.depth.depth[i]);
+    if (va && vb) {
+      ++both;
+      max_diff = std::max(max_diff, std::abs(static_cast<double>(a.depth.depth[i]) - b.depth.depth[i]));
+    } else if (va != vb) {
+      ++only_one;
+    }
+  }
+  EXPECT_GT(both, 200000u);
+  EXPECT_EQ(only_one, 0u);
+  EXPECT_LE(max_diff, 1e-5) << "metres";
+  EXPECT_EQ(a.label.label, b.label.label);
+  // The emitter pass and the sensor model on top: the same seed, the same image.
+  Rng r1(3), r2(3);
+  const DepthImage sa = osmesa.sense(a, inst, X_WC, SensorParams{}, r1), sb = egl.sense(b, inst, X_WC, SensorParams{}, r2);
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < sa.depth.size(); ++i)
+    differ += (std::isfinite(sa.depth[i]) != std::isfinite(sb.depth[i]) ||
+               (std::isfinite(sa.depth[i]) && std::abs(sa.depth[i] - sb.depth[i]) > 1e-5))
+                  ? 1
+                  : 0;
+  EXPECT_EQ(differ, 0u);
+  const auto vis_a = osmesa.visibility(a, inst, X_WC), vis_b = egl.visibility(b, inst, X_WC);
+  for (std::size_t i = 0; i < inst.size(); ++i) EXPECT_EQ(vis_a[i].unoccluded_pixels, vis_b[i].unoccluded_pixels) << i;
+}
+
+TEST(RangeFinder, BackEndsInterleavedOnOneThreadGiveTheirOwnImages) {
+  // Switching between contexts of both back ends rebinds each before use.
+  if (!render_backend_available(RenderBackend::kOsMesa)) GTEST_SKIP() << "this build has no OSMesa back end";
+  RangeFinder osmesa(default_intrinsics(), BinParams{}, RenderBackend::kOsMesa);
+  RangeFinder egl(default_intrinsics(), BinParams{}, RenderBackend::kEgl);
+  const std::vector<RenderInstance> inst = varied_scene(osmesa);
+  (void)varied_scene(egl);
+  const Pose near = camera_above(0.8), far = camera_above(1.1);
+  const Frame alone = osmesa.render(inst, near);
+  for (int round = 0; round < 3; ++round) {
+    const Frame e = egl.render(inst, far);
+    const Frame o = osmesa.render(inst, near);
+    EXPECT_EQ(0, std::memcmp(o.depth.depth.data(), alone.depth.depth.data(), o.depth.depth.size() * sizeof(float))) << round;
+    EXPECT_GT(e.depth.valid_count(), 100000u);
+  }
+}
+
+TEST(RangeFinder, RenderBackendNamesAreParsed) {
+  EXPECT_EQ(parse_render_backend("egl"), RenderBackend::kEgl);
+  const RenderBackend fallback = render_backend_available(RenderBackend::kOsMesa) ? RenderBackend::kOsMesa : RenderBackend::kEgl;
+  EXPECT_EQ(parse_render_backend(nullptr), fallback);
+  EXPECT_EQ(parse_render_backend(""), fallback);
+  if (render_backend_available(RenderBackend::kOsMesa)) {
+    EXPECT_EQ(parse_render_backend("osmesa"), RenderBackend::kOsMesa);
+  }
+  EXPECT_STREQ(to_string(RenderBackend::kEgl), "egl");
+  EXPECT_STREQ(to_string(RenderBackend::kOsMesa), "osmesa");
+  try {
+    (void)parse_render_backend("vulkan");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "environment variable BINPICK_RENDER_BACKEND: expected osmesa or egl, got 'vulkan'");
+  }
 }
 
 TEST(RangeFinder, BinMeshIsClosedAndSized) {

@@ -1,8 +1,10 @@
 // The sensor model against geometry computed here, independently: shadow width from the baseline,
 // axial σ from σz = z²σd/(fb) and the Nguyen form, the grazing ramp, edge holes, specular dropout,
-// outliers, quantization, lateral jitter, determinism and parameter checks.
+// outliers, quantization, lateral jitter (the noise distributions by Kolmogorov-Smirnov tests at
+// significance 0.001), determinism across threads and vector builds, and parameter checks.
 #include "binpick/render/range_finder.hpp"
 
+#include "../../render/src/vector_build.hpp"
 #include "binpick/core/error.hpp"
 #include "render_test_util.hpp"
 
@@ -10,6 +12,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 namespace binpick {
 namespace {
@@ -17,6 +20,9 @@ namespace {
 using test::all_effects_off;
 using test::camera_above;
 using test::default_intrinsics;
+using test::ks_critical_001;
+using test::ks_statistic;
+using test::normal_cdf;
 
 TriangleMesh plane_slab() {
   TriangleMesh m = make_box_mesh({2.0, 2.0, 0.01});
@@ -380,6 +386,148 @@ TEST(SensorModel, SameSeedSameImageDifferentSeedDifferentImage) {
   EXPECT_FALSE(same_bits(sa, sc));
   EXPECT_GT(sa.valid_count(), f.depth.valid_count() / 2);  // walls seen at grazing angles drop out
   EXPECT_LT(sa.valid_count(), f.depth.valid_count());
+}
+
+TEST(SensorModel, AxialResidualsAreNormalWithTheTriangulationSigma) {
+  // Every pixel of a floor 1.2 m below the camera: (sensed - ideal)/σz with σz = z²·σd/(f·b) must
+  // be N(0, 1) (KS over 307 200 residuals at significance 0.001).
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const int slab = rf.add_mesh(plane_slab());
+  const std::vector<RenderInstance> inst = {{slab, 1, Pose::Identity()}};
+  SensorParams p = all_effects_off();
+  p.axial_noise = true;
+  p.sigma_disparity = 0.05;
+  p.emitter_offset_C = {0.2, 0.0, 0.0};
+  const Pose X_WC = camera_above(1.2);
+  const Frame f = rf.render(inst, X_WC);
+  Rng rng(31);
+  const DepthImage s = rf.sense(f, inst, X_WC, p, rng);
+  std::vector<double> r;
+  for (std::size_t i = 0; i < s.depth.size(); ++i) {
+    const double z = f.depth.depth[i];
+    r.push_back((s.depth[i] - z) / (z * z * p.sigma_disparity / (1000.0 * 0.2)));
+  }
+  ASSERT_EQ(r.size(), 640u * 480u);
+  const double d = ks_statistic(r, normal_cdf);
+  EXPECT_LT(d, ks_critical_001(r.size())) << "KS D = " << d;
+}
+
+TEST(SensorModel, LateralJitterIsNormalWithSigmaLateralOnEachAxis) {
+  // On a plane tilted about one image axis, 1/z is affine in the other pixel coordinate only, so
+  // each sensed depth gives back exactly where its ray was moved: that shift over sigma_lateral_px
+  // must be N(0, 1) (KS at significance 0.001), for the shifts along u and along v.
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const int slab = rf.add_mesh(plane_slab());
+  const CameraIntrinsics K = default_intrinsics();
+  const Pose X_WC = camera_above(1.0);
+  for (const bool along_u : {true, false}) {
+    // Camera x = world x, camera y = -world y: a turn about world y tilts along u, about x along v.
+    const Pose X_WO = pose_from_xyz_rpy({0, 0, 0}, along_u ? Eigen::Vector3d(0, 0.5, 0) : Eigen::Vector3d(0.5, 0, 0));
+    const std::vector<RenderInstance> inst = {{slab, 1, X_WO}};
+    const Frame f = rf.render(inst, X_WC);
+    SensorParams p = all_effects_off();
+    p.lateral_noise = true;
+    p.sigma_lateral_px = 0.3;
+    Rng rng(along_u ? 41 : 42);
+    const DepthImage s = rf.sense(f, inst, X_WC, p, rng);
+    // The plane n·p = w in C; n·(x, y, 1)·z = w along the ray through (x, y) on the image plane.
+    const Pose X_CO = X_WC.inverse() * X_WO;
+    const Eigen::Vector3d n = X_CO.linear().col(2);
+    const double w = n.dot(X_CO.translation());
+    std::vector<double> shift;
+    for (int v = 20; v < K.height - 20; ++v) {
+      for (int u = 20; u < K.width - 20; ++u) {
+        const double z = s.at(u, v);
+        if (!std::isfinite(z)) continue;
+        const double x = (u - K.cx) / K.fx, y = (v - K.cy) / K.fy;
+        // w/z = n_x x' + n_y y' + n_z with the other coordinate unmoved in n (its n component is 0).
+        const double moved = along_u ? (w / z - n.y() * y - n.z()) / n.x() : (w / z - n.x() * x - n.z()) / n.y();
+        shift.push_back((along_u ? (moved - x) * K.fx : (moved - y) * K.fy) / p.sigma_lateral_px);
+      }
+    }
+    ASSERT_GT(shift.size(), 250000u);
+    const double d = ks_statistic(shift, normal_cdf);
+    EXPECT_LT(d, ks_critical_001(shift.size())) << (along_u ? "u" : "v") << ": KS D = " << d;
+  }
+}
+
+TEST(SensorModel, GrazingDropoutKeepsAsManyPixelsAsTheRampPredicts) {
+  // Over every pixel of a plane that spans the ramp, the kept count K of independent Bernoulli
+  // trials with probabilities q_i has mean Σq and variance Σq(1-q): |K - Σq| / sd < 4.5 (p ≈ 7e-6).
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  rf.set_draw_bin(false);
+  const int slab = rf.add_mesh(plane_slab());
+  const std::vector<RenderInstance> inst = {{slab, 1, pose_from_xyz_rpy({0, 0, 0}, {0, 1.134, 0})}};
+  SensorParams p = all_effects_off();
+  p.grazing_dropout = true;
+  p.grazing_start = 0.96;
+  p.grazing_end = 1.40;
+  p.emitter_offset_C = {0.2, 0.0, 0.0};
+  const Pose X_WC = camera_above(1.0);
+  const Frame f = rf.render(inst, X_WC);
+  Rng rng(22);
+  const DepthImage s = rf.sense(f, inst, X_WC, p, rng);
+  const CameraIntrinsics K = default_intrinsics();
+  const Eigen::Vector3d n_C = X_WC.linear().transpose() * inst[0].X_WO.linear().col(2);
+  auto ramp = [&](double t) { return std::clamp((t - p.grazing_start) / (p.grazing_end - p.grazing_start), 0.0, 1.0); };
+  double expected = 0, variance = 0, kept = 0;
+  for (int v = 0; v < K.height; ++v) {
+    for (int u = 0; u < K.width; ++u) {
+      if (!f.depth.valid(u, v)) continue;
+      const Eigen::Vector3d q = K.back_project(u, v, f.depth.at(u, v));
+      const double keep =
+          (1 - ramp(std::acos(n_C.dot(-q.normalized())))) * (1 - ramp(std::acos(n_C.dot((p.emitter_offset_C - q).normalized()))));
+      expected += keep;
+      variance += keep * (1 - keep);
+      kept += s.valid(u, v) ? 1 : 0;
+    }
+  }
+  ASSERT_GT(variance, 10000.0) << "the plane must span the ramp";
+  EXPECT_LT(std::abs(kept - expected) / std::sqrt(variance), 4.5) << kept << " kept, " << expected << " expected";
+}
+
+// A bin with five boxes and every effect of the light-section preset.
+struct LightSectionScene {
+  std::vector<RenderInstance> instances;
+  Pose X_WC = camera_above();
+  void add_to(RangeFinder& rf) {
+    const int box = rf.add_mesh(make_box_mesh({0.04, 0.03, 0.02}));
+    instances.clear();
+    for (int k = 0; k < 5; ++k)
+      instances.push_back(
+          {box, k + 1, pose_from_xyz_rpy({-0.12 + 0.06 * k, 0.02 * k - 0.04, 0.03 + 0.01 * k}, {0.3 * k, 0.2, 0.5 * k})});
+  }
+  DepthImage sense(RangeFinder& rf, std::uint64_t seed) const {
+    const Frame f = rf.render(instances, X_WC);
+    Rng rng(seed);
+    return rf.sense(f, instances, X_WC, SensorParams{}, rng);
+  }
+};
+
+TEST(SensorModel, SameImageInAnyThreadAndInEveryVectorBuild) {
+  LightSectionScene scene;
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  scene.add_to(rf);
+  const DepthImage reference = scene.sense(rf, 77);
+  {
+    render_detail::ScopedPortableVectors sse2;  // the 4-lane builds against the 8-lane ones (where the CPU has them)
+    EXPECT_TRUE(same_bits(scene.sense(rf, 77), reference));
+  }
+  // Two threads at once, each with its own range finder, as in a batch with --jobs 2.
+  DepthImage a, b;
+  auto run = [&](DepthImage& out) {
+    LightSectionScene mine;
+    RangeFinder own(default_intrinsics(), BinParams{});
+    mine.add_to(own);
+    out = mine.sense(own, 77);
+  };
+  std::thread ta(run, std::ref(a)), tb(run, std::ref(b));
+  ta.join();
+  tb.join();
+  EXPECT_TRUE(same_bits(a, reference));
+  EXPECT_TRUE(same_bits(b, reference));
 }
 
 TEST(SensorModel, OutOfRangeParametersThrowInputErrorNamingTheKey) {

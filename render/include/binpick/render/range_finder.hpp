@@ -1,5 +1,5 @@
-// The range finder: offscreen (OSMesa/llvmpipe) rendering of the bin and its objects into ideal
-// z-depth, label and normal images, and the triangulation sensor model applied on top (DESIGN.md §4).
+// The range finder: offscreen OpenGL rendering (Mesa's llvmpipe through OSMesa or EGL) of the bin and
+// its objects into ideal z-depth, label and normal images, and the triangulation sensor model on top (DESIGN.md §4).
 #pragma once
 
 #include "binpick/core/camera.hpp"
@@ -16,6 +16,18 @@
 #include <vector>
 
 namespace binpick {
+
+/// The OpenGL back end a RangeFinder renders with; both give Mesa's llvmpipe here and the same
+/// images. OSMesa is the default; EGL (surfaceless platform) is for Mesa builds without OSMesa.
+enum class RenderBackend { kOsMesa, kEgl };
+const char* to_string(RenderBackend backend);
+/// Whether this build has the back end (OSMesa is optional at build time; EGL is always there).
+bool render_backend_available(RenderBackend backend);
+/// "osmesa" or "egl"; null or empty = OSMesa when the build has it, else EGL.
+/// @throws InputError naming BINPICK_RENDER_BACKEND for another value or a back end the build lacks.
+RenderBackend parse_render_backend(const char* value);
+/// The back end the environment variable BINPICK_RENDER_BACKEND selects (see parse_render_backend).
+RenderBackend render_backend_from_environment();
 
 /// One object to draw: a mesh registered with RangeFinder::add_mesh, its label (k+1 for object k;
 /// labels should be unique per frame for visibility counts) and its pose in the world.
@@ -44,8 +56,9 @@ struct Visibility {
 /// walls stand around `inner_size` with `wall_thickness`. Throws InputError on non-positive sizes.
 TriangleMesh make_bin_mesh(const BinParams& bin);
 
-/// Owns one OSMesa context of the camera's size with the meshes uploaded once (GPU buffers); per
-/// frame only poses change. Not thread-safe: use one RangeFinder per thread.
+/// Owns one GL context with the meshes uploaded once (GPU buffers); per frame only poses change.
+/// Not thread-safe: use each RangeFinder from one thread (its context stays bound to the thread
+/// that used it last until another RangeFinder is used there).
 ///
 /// Defined behaviour for degenerate views: surfaces nearer than 1 cm or farther than 100 m are not seen;
 /// a pixel whose nearest surface is seen from behind (the camera is inside a solid) gets NaN depth,
@@ -53,8 +66,9 @@ TriangleMesh make_bin_mesh(const BinParams& bin);
 class RangeFinder {
  public:
   /// @throws InputError on invalid intrinsics (sizes, focal lengths, principal point) or bin sizes.
-  /// @throws std::runtime_error when the OSMesa context cannot be created.
-  RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bin);
+  /// @throws std::runtime_error when the back end cannot create an OpenGL 3.3 core context.
+  RangeFinder(const CameraIntrinsics& intrinsics, const BinParams& bin,
+              RenderBackend backend = render_backend_from_environment());
   ~RangeFinder();
   RangeFinder(const RangeFinder&) = delete;
   RangeFinder& operator=(const RangeFinder&) = delete;
@@ -66,6 +80,7 @@ class RangeFinder {
   int add_mesh(const TriangleMesh& mesh);
   [[nodiscard]] int mesh_count() const;
   [[nodiscard]] const CameraIntrinsics& intrinsics() const;
+  [[nodiscard]] RenderBackend backend() const;
 
   /// Whether the bin is drawn (label 0). On by default.
   void set_draw_bin(bool draw);
@@ -78,8 +93,9 @@ class RangeFinder {
 
   /// The sensor model applied to an ideal frame rendered from X_WC with the same instances
   /// (the emitter pass re-renders them). Per pixel, in this order, each only when switched on:
-  /// - lateral: the sample point moves by N(0, sigma_lateral_px²) px on each axis; depth is 1/z
-  ///   interpolated inside one surface (exact on planes), nearest pixel across depth jumps;
+  /// - lateral: the sample point moves by N(0, sigma_lateral_px²) px on each axis; its depth is that
+  ///   of the nearest pixel's face plane at the sample point (exact on every face), the nearest
+  ///   pixel's own depth where that plane would move it by more than edge_jump (or 1 cm);
   /// - edge holes: dropped when a 4-neighbour of the ideal depth differs by > edge_jump (both sides);
   /// - shadow: the emitter is a pinhole at emitter_offset_C with the camera's orientation and a
   ///   +-76° field; a point is dropped unless the emitter's z-buffer at its projection is within
@@ -90,10 +106,12 @@ class RangeFinder {
   ///   of the direction to the camera (every surface);
   /// - axial: z += N(0, σ²) with σ = z²·sigma_disparity/(fx·|emitter_offset_C|), or with nguyen_model
   ///   σ = 0.0012 + 0.0019 (z - 0.4)² + 0.0001/√z · θ²/(π/2 - θ)² (θ = incidence at the camera);
-  /// - outliers (whenever outlier_rate > 0, with or without specular): a fraction outlier_rate of surviving pixels gets +
-  /// outlier_bias·U(0.5, 1.5);
+  /// - outliers (whenever outlier_rate > 0, with or without specular): each pixel independently with
+  ///   probability outlier_rate gets + outlier_bias·U(0.5, 1.5);
   /// - quantization: z rounded to a multiple of quantization_step.
-  /// Deterministic: one 64-bit draw from `rng` seeds one stream per image row.
+  /// Deterministic: one 64-bit draw from `rng` keys every draw, each a function of (key, pixel) or
+  /// (key, row) (Philox4x32-10 counters), so the image does not depend on the order pixels are done in.
+  /// The geometry is computed in single precision.
   /// @throws InputError on out-of-range sensor parameters (message names the key).
   [[nodiscard]] DepthImage sense(const Frame& ideal, const std::vector<RenderInstance>& instances, const Pose& X_WC,
                                  const SensorParams& params, Rng& rng) const;
