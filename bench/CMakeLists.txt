@@ -13,7 +13,7 @@ binpick_add_bench(recognition binpick::recognition binpick::core)
 binpick_add_bench(planning binpick::planning binpick::core)
 if(NOT BINPICK_CORE_ONLY)
   binpick_add_bench(sim binpick::sim binpick::core)
-  binpick_add_bench(render binpick::render binpick::core)
+  binpick_add_bench(render binpick::render binpick::sim binpick::core)
   binpick_add_bench(app binpick::app)
 endif()
 # Developers' tools over rendered frames (ground truth read for the report only).
