@@ -194,13 +194,16 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
     }
   };
   auto worker = [&]() {
+    // Built on this thread at its first trial and kept for the rest (one GL context per worker).
+    std::unique_ptr<TrialWorkspace> workspace;
     while (!failed.load() && g_stop_signal.load() == 0) {
       const long long j = next++;
       if (j >= shard_trials) break;
       const long long i = manifest.shard.trial_at(j);
       TrialOutput out;
       try {
-        out = run_trial(context, options.seed, static_cast<std::uint64_t>(i), trial_options);
+        if (workspace == nullptr) workspace = std::make_unique<TrialWorkspace>(context);
+        out = run_trial(context, options.seed, static_cast<std::uint64_t>(i), trial_options, workspace.get());
       } catch (const std::exception& e) {
         // A failing trial is recorded as such and the batch goes on.
         out.record = Json{{"trial", i}, {"seed", options.seed}, {"status", "error"}, {"error", e.what()}};

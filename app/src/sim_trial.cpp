@@ -15,6 +15,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
+#include <optional>
+#include <stdexcept>
 
 namespace binpick::app {
 namespace {
@@ -65,7 +68,20 @@ Json rejection_json(const Rejection& r) {
 
 }  // namespace
 
-TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options) {
+struct TrialWorkspace::Impl {
+  const TrialContext& context;
+  SensorView sensor;
+};
+
+TrialWorkspace::TrialWorkspace(const TrialContext& context)
+    : impl_(std::make_unique<Impl>(Impl{context, SensorView(context.scene, context.models)})) {}
+TrialWorkspace::~TrialWorkspace() = default;
+const TrialContext& TrialWorkspace::context() const { return impl_->context; }
+
+TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options,
+                      TrialWorkspace* workspace) {
+  if (workspace != nullptr && &workspace->context() != &context)
+    throw std::logic_error("run_trial: the workspace was built for another TrialContext");
   const Scene& scene = context.scene;
   PlanningParams planning_params = scene.planning;
   if (options.condition) planning_params.condition = *options.condition;
@@ -95,7 +111,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["left_bin_at_drop"] = populated.left_bin.size();
   record["settled"] = populated.settled;
 
-  const SensorView sensor(scene, context.models);
+  std::optional<SensorView> own_sensor;
+  const SensorView& sensor = workspace != nullptr ? workspace->impl().sensor : own_sensor.emplace(scene, context.models);
   const Camera& camera = sensor.camera();
 
   Json picks = Json::array();

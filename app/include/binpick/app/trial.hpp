@@ -57,7 +57,28 @@ struct TrialOutput {
   Json timings;
 };
 
+/// What one worker keeps across the trials it runs (MuJoCo's model/data split): the range finder
+/// with the scene's meshes uploaded and its shaders compiled once, instead of once per trial.
+/// Trials give the same records with or without one. Use each from one thread.
+class TrialWorkspace {
+ public:
+  /// @throws std::runtime_error when the range finder's GL context cannot be created.
+  explicit TrialWorkspace(const TrialContext& context);
+  ~TrialWorkspace();
+  TrialWorkspace(const TrialWorkspace&) = delete;
+  TrialWorkspace& operator=(const TrialWorkspace&) = delete;
+
+  struct Impl;
+  [[nodiscard]] Impl& impl() { return *impl_; }
+  [[nodiscard]] const TrialContext& context() const;
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
 /// Runs trial `trial` of master seed `seed`: its random streams are (seed, trial, name) only.
-TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options);
+/// `workspace` (built for this context) is reused when given; otherwise the trial builds its own.
+TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options,
+                      TrialWorkspace* workspace = nullptr);
 
 }  // namespace binpick::app
