@@ -71,17 +71,26 @@ Json rejection_json(const Rejection& r) {
 struct TrialWorkspace::Impl {
   const TrialContext& context;
   SensorView sensor;
+  Frame frame;  // reused: fresh 6 MB buffers every frame would cost page faults
+  DepthImage depth;
+  recognition::RecognitionWorkspace recognition;  // recognition's per-frame scratch
 };
 
 TrialWorkspace::TrialWorkspace(const TrialContext& context)
-    : impl_(std::make_unique<Impl>(Impl{context, SensorView(context.scene, context.models)})) {}
+    : impl_(std::make_unique<Impl>(Impl{context, SensorView(context.scene, context.models), {}, {}, {}})) {}
 TrialWorkspace::~TrialWorkspace() = default;
 const TrialContext& TrialWorkspace::context() const { return impl_->context; }
 
 TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint64_t trial, const TrialOptions& options,
                       TrialWorkspace* workspace) {
-  if (workspace != nullptr && &workspace->context() != &context)
+  std::unique_ptr<TrialWorkspace> own_workspace;
+  if (workspace == nullptr) {
+    own_workspace = std::make_unique<TrialWorkspace>(context);
+    workspace = own_workspace.get();
+  } else if (&workspace->context() != &context) {
     throw std::logic_error("run_trial: the workspace was built for another TrialContext");
+  }
+  TrialWorkspace::Impl& kept = workspace->impl();
   const Scene& scene = context.scene;
   PlanningParams planning_params = scene.planning;
   if (options.condition) planning_params.condition = *options.condition;
@@ -111,8 +120,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["left_bin_at_drop"] = populated.left_bin.size();
   record["settled"] = populated.settled;
 
-  std::optional<SensorView> own_sensor;
-  const SensorView& sensor = workspace != nullptr ? workspace->impl().sensor : own_sensor.emplace(scene, context.models);
+  const SensorView& sensor = kept.sensor;
   const Camera& camera = sensor.camera();
 
   Json picks = Json::array();
@@ -127,9 +135,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   std::vector<Pose> failed_targets;
   constexpr double kSameTargetDistance = 0.01;  // m
   constexpr double kSameTargetAngle = 0.2;      // rad
-  Frame frame;                                  // reused: fresh 6 MB buffers every frame would cost page faults
-  DepthImage depth;
-  recognition::RecognitionWorkspace workspace;  // recognition's per-frame scratch, reused
+  Frame& frame = kept.frame;
+  DepthImage& depth = kept.depth;
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
     if (remaining.empty()) {
@@ -157,7 +164,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     // --- recognition: the depth image and the camera, nothing else
     ts = std::chrono::steady_clock::now();
     const recognition::RecognitionResult rec =
-        recognition::recognize(context.recognition_models, depth, camera, scene.recognition, workspace);
+        recognition::recognize(context.recognition_models, depth, camera, scene.recognition, kept.recognition);
     t["recognize_ms"] = ms_since(ts);
 
     // --- planning: recognition's output (ground truth only in `known`)

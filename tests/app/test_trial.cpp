@@ -18,15 +18,16 @@ TEST(TrialWorkspace, ReusedAcrossTrialsGivesTheRecordsOfFreshTrials) {
   TrialContext context = load_context(load_scene(kShake));
   context.scene.sensor = sensor_preset(SensorPreset::kLightSection);  // every sensing effect on
   TrialWorkspace workspace(context);
-  // Trial 1 first, then 0 and 1 again: what a worker's earlier trials left in the range finder
-  // (remembered lone-object counts, buffers) must not show.
-  for (const std::uint64_t trial : {1u, 0u, 1u}) {
-    const Json fresh = run_trial(context, context.scene.seed, trial, {}).record;
-    const Json reused = run_trial(context, context.scene.seed, trial, {}, &workspace).record;
-    ASSERT_EQ(fresh["status"], "ok");
-    EXPECT_GT(fresh["picks"].size(), 0u);
-    EXPECT_EQ(fresh.dump(), reused.dump()) << "trial " << trial;
-  }
+  // Trial 1 through the workspace first: what it leaves in the range finder and the buffers
+  // (remembered lone-object counts, images) must not show in trial 0 after it.
+  const Json first = run_trial(context, context.scene.seed, 1, {}, &workspace).record;
+  ASSERT_EQ(first["status"], "ok");
+  const Json fresh = run_trial(context, context.scene.seed, 0, {}).record;
+  const Json reused = run_trial(context, context.scene.seed, 0, {}, &workspace).record;
+  ASSERT_EQ(fresh["status"], "ok");
+  EXPECT_GT(fresh["picks"].size(), 0u);
+  EXPECT_NE(first.dump(), fresh.dump());
+  EXPECT_EQ(fresh.dump(), reused.dump());
 }
 
 TEST(TrialWorkspace, AWorkspaceOfAnotherContextIsRefused) {

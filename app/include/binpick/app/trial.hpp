@@ -58,8 +58,9 @@ struct TrialOutput {
 };
 
 /// What one worker keeps across the trials it runs (MuJoCo's model/data split): the range finder
-/// with the scene's meshes uploaded and its shaders compiled once, instead of once per trial.
-/// Trials give the same records with or without one. Use each from one thread.
+/// with the scene's meshes uploaded and its shaders compiled once instead of once per trial, and
+/// the frame, depth and recognition buffers. Trials give the same records with or without one.
+/// Use each from one thread.
 class TrialWorkspace {
  public:
   /// @throws std::runtime_error when the range finder's GL context cannot be created.
