@@ -44,6 +44,12 @@ GlApi::Proc egl_proc(const char* name) { return reinterpret_cast<GlApi::Proc>(eg
 
 }  // namespace
 
+bool egl_surfaceless_platform_present() {
+  const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
+  return client != nullptr && std::strstr(client, "EGL_MESA_platform_surfaceless") != nullptr &&
+         eglGetProcAddress("eglGetPlatformDisplayEXT") != nullptr;
+}
+
 struct GlContext::Native {
 #if BINPICK_HAVE_OSMESA
   // OSMesa needs a colour buffer to bind; nothing is drawn into it (everything goes to FBOs).
@@ -87,11 +93,10 @@ GlContext::GlContext(RenderBackend backend) : backend_(backend), native_(std::ma
       throw std::runtime_error("render: OSMesaCreateContextAttribs failed (OpenGL 3.3 core via OSMesa/llvmpipe required)");
 #endif
   } else {
-    auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
-    const char* client = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
-    if (get_platform_display == nullptr || client == nullptr || std::strstr(client, "EGL_MESA_platform_surfaceless") == nullptr)
+    if (!egl_surfaceless_platform_present())
       throw std::runtime_error(
           "render: EGL back end: libEGL has no EGL_MESA_platform_surfaceless (Mesa's libegl-mesa0 required)");
+    auto get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(eglGetProcAddress("eglGetPlatformDisplayEXT"));
     native_->display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (native_->display == EGL_NO_DISPLAY) throw std::runtime_error(egl_error("eglGetPlatformDisplayEXT(surfaceless)"));
     EGLint major = 0, minor = 0;

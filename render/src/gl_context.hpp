@@ -10,6 +10,10 @@
 
 namespace binpick::render_detail {
 
+/// Whether libEGL offers Mesa's surfaceless platform (EGL_MESA_platform_surfaceless), which the EGL
+/// back end needs at run time (Debian: libegl-mesa0); a cheap query, no display is opened.
+bool egl_surfaceless_platform_present();
+
 class GlContext {
  public:
   /// @throws std::runtime_error when the back end cannot create a GL 3.3 core context.

@@ -3,6 +3,7 @@
 // and the two GL back ends (OSMesa, EGL) giving the same images.
 #include "binpick/render/range_finder.hpp"
 
+#include "../../render/src/gl_context.hpp"
 #include "binpick/core/error.hpp"
 #include "render_test_util.hpp"
 #include "test_paths.hpp"
@@ -368,8 +369,11 @@ std::vector<RenderInstance> varied_scene(RangeFinder& rf) {
   return inst;
 }
 
+constexpr const char* kNoSurfaceless = "libEGL here has no EGL_MESA_platform_surfaceless (Debian: libegl-mesa0)";
+
 TEST(RangeFinder, EglAndOsMesaBackEndsGiveTheSameImages) {
   if (!render_backend_available(RenderBackend::kOsMesa)) GTEST_SKIP() << "this build has no OSMesa back end to compare with";
+  if (!render_detail::egl_surfaceless_platform_present()) GTEST_SKIP() << kNoSurfaceless;
   RangeFinder osmesa(default_intrinsics(), BinParams{}, RenderBackend::kOsMesa);
   RangeFinder egl(default_intrinsics(), BinParams{}, RenderBackend::kEgl);
   EXPECT_EQ(osmesa.backend(), RenderBackend::kOsMesa);
@@ -410,6 +414,7 @@ TEST(RangeFinder, EglAndOsMesaBackEndsGiveTheSameImages) {
 TEST(RangeFinder, BackEndsInterleavedOnOneThreadGiveTheirOwnImages) {
   // Switching between contexts of both back ends rebinds each before use.
   if (!render_backend_available(RenderBackend::kOsMesa)) GTEST_SKIP() << "this build has no OSMesa back end";
+  if (!render_detail::egl_surfaceless_platform_present()) GTEST_SKIP() << kNoSurfaceless;
   RangeFinder osmesa(default_intrinsics(), BinParams{}, RenderBackend::kOsMesa);
   RangeFinder egl(default_intrinsics(), BinParams{}, RenderBackend::kEgl);
   const std::vector<RenderInstance> inst = varied_scene(osmesa);
