@@ -74,28 +74,35 @@ struct RowBuffers {
   }
 };
 
-/// Pixels with a 4-neighbour more than `jump` away in depth (both sides of every jump), as 0/1.
-/// NaN compares false, so pixels without depth mark nothing. Written without branches so the
-/// compiler vectorizes the loops.
+/// Pixels with a 4-neighbour more than `jump` away in depth (both sides of every jump), as 0/1; the
+/// difference is taken in single precision, like the depths. NaN compares false, so pixels without
+/// depth mark nothing. Branch-free loops over raw pointers: byte stores through a vector's own
+/// pointer could alias it, and the loops would not vectorize.
 void mark_edges(const DepthImage& d, double jump, std::vector<std::uint8_t>& edge) {
   const int W = d.width, H = d.height;
   edge.resize(static_cast<std::size_t>(W) * H);
-  const float* z = d.depth.data();
-  thread_local std::vector<std::uint8_t> right, down, down_above;  // jump to the right / below this pixel
-  right.assign(static_cast<std::size_t>(W) + 1, 0);                // right[u + 1] is pixel u's
-  down.assign(static_cast<std::size_t>(W), 0);
-  down_above.assign(static_cast<std::size_t>(W), 0);
+  // The largest float <= jump: for a float x, x > j exactly when x > jump.
+  float j = static_cast<float>(jump);
+  if (static_cast<double>(j) > jump) j = std::nextafter(j, 0.0f);
+  thread_local std::vector<std::uint8_t> right_buf, down_buf, down_above_buf;  // jump to the right / below a pixel
+  right_buf.assign(static_cast<std::size_t>(W) + 1, 0);                        // right[u + 1] is pixel u's
+  down_buf.assign(static_cast<std::size_t>(W), 0);
+  down_above_buf.assign(static_cast<std::size_t>(W), 0);
+  std::uint8_t* __restrict right = right_buf.data();
+  std::uint8_t* __restrict down = down_buf.data();
+  std::uint8_t* __restrict down_above = down_above_buf.data();
+  const float* __restrict z = d.depth.data();
+  std::uint8_t* __restrict edges = edge.data();
   for (int v = 0; v < H; ++v) {
-    const float* row = z + static_cast<std::size_t>(v) * W;
-    for (int u = 0; u + 1 < W; ++u)
-      right[u + 1] = std::abs(static_cast<double>(row[u]) - static_cast<double>(row[u + 1])) > jump ? 1 : 0;
+    const float* __restrict row = z + static_cast<std::size_t>(v) * W;
+    for (int u = 0; u + 1 < W; ++u) right[u + 1] = std::abs(row[u] - row[u + 1]) > j ? 1 : 0;
     if (v + 1 < H) {
-      for (int u = 0; u < W; ++u)
-        down[u] = std::abs(static_cast<double>(row[u]) - static_cast<double>(row[u + W])) > jump ? 1 : 0;
+      const float* __restrict below = row + W;
+      for (int u = 0; u < W; ++u) down[u] = std::abs(row[u] - below[u]) > j ? 1 : 0;
     } else {
-      std::fill(down.begin(), down.end(), std::uint8_t{0});
+      std::fill(down, down + W, std::uint8_t{0});
     }
-    std::uint8_t* e = edge.data() + static_cast<std::size_t>(v) * W;
+    std::uint8_t* __restrict e = edges + static_cast<std::size_t>(v) * W;
     // right[u] is the jump between u - 1 and u (0 for u = 0), right[u + 1] the one between u and u + 1.
     right[W] = 0;
     for (int u = 0; u < W; ++u) e[u] = right[u] | right[u + 1] | down[u] | down_above[u];
