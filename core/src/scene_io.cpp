@@ -314,7 +314,7 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   const std::string path = "planning";
   p.check_keys(n, path,
                {"condition", "arm", "robot", "robot_base", "gripper", "approach_height", "lift_height", "sample_step",
-                "box_inflation", "approach_rotations", "approach_rotation_step"});
+                "box_inflation", "possible_inflation", "approach_rotations", "approach_rotation_step"});
   pl.condition = p.choice(
       n, path, "condition", pl.condition,
       {{"known", Condition::kKnown}, {"detected", Condition::kDetected}, {"detected+possible", Condition::kDetectedPossible}});
@@ -331,6 +331,7 @@ void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {
   pl.lift_height = p.number(n, path, "lift_height", pl.lift_height, 0.0, 2.0);
   pl.sample_step = p.number(n, path, "sample_step", pl.sample_step, 1e-4, 0.002);
   pl.box_inflation = p.number(n, path, "box_inflation", pl.box_inflation, 0.0, 0.1);
+  pl.possible_inflation = p.number(n, path, "possible_inflation", pl.possible_inflation, 0.0, 0.1);
   pl.approach_rotations = p.integer(n, path, "approach_rotations", pl.approach_rotations, 0, 8);
   pl.approach_rotation_step = p.number(n, path, "approach_rotation_step", pl.approach_rotation_step, 0.0, M_PI / 4);
 }

@@ -280,6 +280,8 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
                 "planning: lift_height must be non-negative, got " + std::to_string(params.lift_height));
   require_input(params.box_inflation >= 0,
                 "planning: box_inflation must be non-negative, got " + std::to_string(params.box_inflation));
+  require_input(params.possible_inflation >= 0,
+                "planning: possible_inflation must be non-negative, got " + std::to_string(params.possible_inflation));
   for (std::size_t i = 0; i < detected.size(); ++i)
     require_input(detected[i].model >= 0 && detected[i].model < static_cast<int>(models.size()),
                   "planning: detected object " + std::to_string(i) + " has model index " + std::to_string(detected[i].model) +
@@ -297,7 +299,11 @@ PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<Det
   }
 
   std::vector<EnvironmentBox> boxes = env.boxes;
-  for (EnvironmentBox& b : boxes) b.box_W.half_extents.array() += params.box_inflation;
+  for (EnvironmentBox& b : boxes) {
+    b.box_W.half_extents.array() += params.box_inflation;
+    // How much room to leave an object recognition only suspects: the planner's caution knob.
+    if (b.kind == BoxKind::kUncertain) b.box_W.half_extents.array() += params.possible_inflation;
+  }
 
   const bool use_arm = params.arm && robot != nullptr;
   RobotModel cached;  // only when a hand-built model arrives without collision geometry

@@ -125,6 +125,37 @@ TEST(PlanPick, PlateJustBesideThePathIsNotACollision) {
   EXPECT_TRUE(plan_pick(s.models, only, env, gripper_only(), nullptr).found);
 }
 
+TEST(PlanPick, PossibleInflationGrowsOnlyUncertainBoxes) {
+  Fig16 s;
+  std::vector<DetectedObject> only{s.detected[1]};
+  // A plate 0.5 mm beside the palm (its x half-extent from the grasp line at x = -0.10): 1 mm of
+  // inflation reaches the palm, 0.4 mm does not.
+  const double palm_half_x = GripperModel{}.palm_half_extents.x();
+  for (const BoxKind kind : {BoxKind::kUncertain, BoxKind::kReliable}) {
+    Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+    EnvironmentBox plate;
+    plate.box_W.X_AB = at(-0.10 + palm_half_x + 0.0005 + 0.01, 0.0, 0.20);
+    plate.box_W.half_extents = Eigen::Vector3d(0.01, 0.01, 0.001);
+    plate.kind = kind;
+    plate.source = 3;
+    env.boxes.push_back(plate);
+    PlanningParams p = gripper_only();
+    p.possible_inflation = 0.0004;
+    EXPECT_TRUE(plan_pick(s.models, only, env, p, nullptr).found);
+    p.possible_inflation = 0.001;
+    const PickPlan plan = plan_pick(s.models, only, env, p, nullptr);
+    EXPECT_EQ(plan.found, kind == BoxKind::kReliable);
+    if (kind == BoxKind::kUncertain) {
+      ASSERT_FALSE(plan.rejected.empty());
+      EXPECT_EQ(plan.rejected[0].hit_source, 3);
+    }
+  }
+  PlanningParams bad = gripper_only();
+  bad.possible_inflation = -0.001;
+  const Environment env = build_environment(s.models, only, {}, Condition::kDetected, BinParams{});
+  EXPECT_THROW((void)plan_pick(s.models, only, env, bad, nullptr), InputError);
+}
+
 TEST(PlanPick, ZeroCandidatesIsNoSafePickWithoutReasons) {
   Fig16 s;
   const Environment env = build_environment(s.models, {}, s.possible, Condition::kDetectedPossible, BinParams{});

@@ -101,6 +101,7 @@ struct PlanningParams {
   double lift_height = 0.25;      ///< m
   double sample_step = 0.002;     ///< m between collision samples (≤ 2 mm)
   double box_inflation = 0.0;     ///< m added to every box
+  double possible_inflation = 0.0;  ///< m added to the uncertain boxes of possible objects, on top of box_inflation
   /// Approach directions tried per grasp: the one closest to straight down, then turned about the
   /// jaw axis by ±k·approach_rotation_step for k = 1..approach_rotations (a line leaning away
   /// from a wall or a neighbour), each still a straight line at constant orientation.

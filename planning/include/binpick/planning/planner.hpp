@@ -51,7 +51,8 @@ std::vector<GraspCandidate> grasp_candidates(const ObjectModel& model, const Pos
 /// The approach starts approach_height above the grasp, or further up the line if the gripper would
 /// not yet be 1 cm above the bin rim (the highest kBin box) there; the lift ends lift_height up, or
 /// later if the target would not yet be 1 cm above the rim, and never below the approach start.
-/// Boxes are inflated by params.box_inflation. The robot base is at params.X_WRobotBase.
+/// Boxes are inflated by params.box_inflation, uncertain boxes by params.possible_inflation more. The robot base is at
+/// params.X_WRobotBase.
 /// found=false (with every rejection) when no candidate passes, also for zero candidates.
 /// Throws InputError on a detected model index out of range or params out of range.
 PickPlan plan_pick(const std::vector<ObjectModel>& models, const std::vector<DetectedObject>& detected, const Environment& env,
