@@ -9,7 +9,7 @@ add_library(binpick_app ${BINPICK_APP_SOURCES})
 add_library(binpick::app ALIAS binpick_app)
 target_include_directories(binpick_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(binpick_app PUBLIC binpick::core binpick::recognition binpick::planning
-                      nlohmann_json::nlohmann_json PRIVATE Threads::Threads)
+                      nlohmann_json::nlohmann_json PRIVATE Threads::Threads yaml-cpp)
 if(NOT BINPICK_CORE_ONLY)
   target_link_libraries(binpick_app PUBLIC binpick::sim binpick::render)
   target_compile_definitions(binpick_app PUBLIC BINPICK_WITH_SIM=1)

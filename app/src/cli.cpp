@@ -138,10 +138,19 @@ int run_cli(int argc, char** argv) {
   sim20->add_option("--scene", paper_cmd.scene, "scene (default scenes/paper-sim20.yaml)");
   sim20->add_option("--seeds", paper_cmd.seeds, "number of seeds")->check(CLI::Range(1, 1000000));
   sim20->add_option("--out", paper_cmd.out, "output folder");
-  auto* conditions = cli.add_subcommand("paper-conditions", "Figs. 7-9: known / detected / detected+possible over N trials each");
+  auto* conditions = cli.add_subcommand(
+      "paper-conditions", "Figs. 7-9: known / detected / detected+possible on the same N trials, compared trial by trial");
+  std::vector<std::string> condition_names;
+  bool no_images = false;
   conditions->add_option("--scene", paper_cmd.scene, "scene (default: the embedded default scene)");
   conditions->add_option("--trials", paper_cmd.trials, "trials per condition")->check(CLI::Range(1, 1000000));
+  conditions->add_option("--seed", paper_cmd.seed, "master seed of every condition's trials (default: the scene's)");
   conditions->add_option("--jobs", paper_cmd.jobs, "parallel jobs")->check(CLI::Range(1, 256));
+  conditions->add_option("--conditions", condition_names, "conditions to run (default: known detected detected+possible)")
+      ->delimiter(',');
+  conditions->add_option("--set", paper_cmd.overrides, "scene key KEY=VALUE, e.g. recognition.low_threshold=3 (repeatable)");
+  conditions->add_flag("--no-images", no_images, "skip the first-frame pictures of each condition");
+  conditions->add_flag("--resume", paper_cmd.resume, "continue interrupted batches in --out");
   conditions->add_option("--out", paper_cmd.out, "output folder");
   std::string conditions_mode;
   conditions->add_option("--mode", conditions_mode, "physical | kinematic pick execution (default: the scene's execution.mode)");
@@ -188,6 +197,12 @@ int run_cli(int argc, char** argv) {
     if (sim20->parsed()) return run_paper_sim20_command(paper_cmd);
     if (conditions->parsed()) {
       paper_cmd.mode = parse_mode(conditions_mode);
+      for (const std::string& name : condition_names) {
+        require_input(name == "known" || name == "detected" || name == "detected+possible",
+                      "--conditions: expected a list of known, detected, detected+possible, got '" + name + "'");
+        paper_cmd.conditions.push_back(*parse_condition(name));
+      }
+      paper_cmd.images = !no_images;
       return run_paper_conditions_command(paper_cmd);
     }
     if (experiment->parsed()) return run_paper_experiment_command(paper_cmd);

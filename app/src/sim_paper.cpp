@@ -1,5 +1,5 @@
-// The paper regenerated (§7 simulation, Figs. 7–9 conditions, §8 experiment) with statistics
-// over seeds instead of one example. Tables go to stdout and to DIR/*.md for docs/RESULTS.md.
+// The paper's §7 simulation regenerated with statistics over seeds instead of one example. Tables
+// go to stdout and to DIR/*.md for docs/RESULTS.md.
 #include "binpick/app/batch.hpp"
 #include "binpick/app/commands.hpp"
 #include "binpick/app/images.hpp"
@@ -129,49 +129,6 @@ int run_paper_sim20_command(const PaperCommand& command) {
   write_atomically(dir / "sim20.json", [&](std::ostream& os) { os << per_seed.dump(2) << '\n'; });
   std::fputs(md.str().c_str(), stdout);
   std::printf("wrote %s/{sim20.md, sim20.json, sim20_hough.png, sim20_overlay.png, sim20_depth.png}\n", dir.string().c_str());
-  return 0;
-}
-
-int run_paper_conditions_command(const PaperCommand& command) {
-  const Scene scene = load_scene_or_default(command.scene);
-  const TrialContext context = load_context(scene);
-  const std::filesystem::path dir = command.out;
-  std::filesystem::create_directories(dir);
-  std::ostringstream md;
-  const ExecutionMode mode = command.mode.value_or(scene.execution.mode);
-  md << command.trials << " trials per condition on '" << scene.name << "' (" << scene.object_count() << " objects, seed "
-     << scene.seed << ", " << to_string(mode) << " execution); Wilson 95 % intervals.\n\n"
-     << "| condition | picks | pick success | collisions per pick | collisions with undetected objects per pick | bin clearance "
-        "|\n"
-     << "|---|---|---|---|---|---|\n";
-  for (const Condition c : {Condition::kKnown, Condition::kDetected, Condition::kDetectedPossible}) {
-    BatchOptions options;
-    options.trials = command.trials;
-    options.jobs = command.jobs;
-    options.seed = scene.seed;
-    options.condition = c;
-    options.mode = mode;
-    options.out_dir = dir / (std::string("trials-") + to_string(c));
-    const Json s = run_batch(context, options).summary;
-    auto iv = [](const Json& i) {
-      char buf[96];
-      std::snprintf(buf, sizeof(buf), "%.1f %% [%.1f, %.1f]", 100 * i["rate"].get<double>(), 100 * i["low"].get<double>(),
-                    100 * i["high"].get<double>());
-      return std::string(buf);
-    };
-    md << "| " << to_string(c) << " | " << s["attempts"].get<long long>() << " | " << iv(s["pick_success"]) << " | "
-       << iv(s["collision_rate"]) << " | " << iv(s["undetected_collision_rate"]) << " | " << iv(s["bin_clearance"]) << " |\n";
-    // One scene's environment boxes per condition (white detected, gray possible, green known).
-    TrialOptions one;
-    one.condition = c;
-    one.mode = mode;
-    one.image_dir = dir / (std::string("images-") + to_string(c));
-    std::filesystem::create_directories(one.image_dir);
-    (void)run_trial(context, scene.seed, 0, one);
-  }
-  write_atomically(dir / "conditions.md", [&](std::ostream& os) { os << md.str(); });
-  std::fputs(md.str().c_str(), stdout);
-  std::printf("wrote %s/{conditions.md, trials-*/, images-*/overlay.png}\n", dir.string().c_str());
   return 0;
 }
 

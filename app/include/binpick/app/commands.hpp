@@ -14,6 +14,14 @@ namespace binpick::app {
 /// The scene at `path`, or the embedded default scene (20 castings) when `path` is empty.
 Scene load_scene_or_default(const std::string& path);
 
+/// The same scene with `overrides` applied: each "KEY=VALUE", KEY a path of mapping keys and list
+/// indices (planning.box_inflation, objects[0].count), VALUE YAML ([0.6, 0.5, 0.2], ideal, 3). The
+/// result is validated like a scene file; bad overrides are InputErrors naming them. With
+/// `yaml_text`, the YAML the scene was parsed from when it is not the file's (the edited text, or
+/// the embedded default scene), else empty.
+Scene load_scene_with_overrides(const std::string& path, const std::vector<std::string>& overrides,
+                                std::string* yaml_text = nullptr);
+
 /// `binpick validate`: loads the scene, its models and robot; prints a one-line verdict.
 int validate_scene_files(const std::string& scene_path);
 
@@ -80,11 +88,18 @@ struct PaperCommand {
   int seeds = 10;   ///< sim20: seeds
   int trials = 20;  ///< conditions: trials per condition
   int jobs = 1;
-  std::optional<ExecutionMode> mode;  ///< conditions: overrides scene.execution.mode
+  // conditions only:
+  std::optional<std::uint64_t> seed;   ///< master seed of every condition's trials (default: the scene's)
+  std::vector<Condition> conditions;   ///< empty = known, detected, detected+possible
+  std::vector<std::string> overrides;  ///< scene keys set as KEY=VALUE (load_scene_with_overrides)
+  bool images = true;                  ///< one trial's first-frame pictures per condition
+  bool resume = false;                 ///< continue interrupted batches in `out`
+  std::optional<ExecutionMode> mode;   ///< conditions: overrides scene.execution.mode
 };
 /// §7: the 20-object simulation over `seeds` seeds, the paper's numbers beside ours, Fig. 6 analogue.
 int run_paper_sim20_command(const PaperCommand& command);
-/// Figs. 7–9: the three environment-information conditions over `trials` trials each.
+/// Figs. 7–9: the environment-information conditions over the same `trials` trials each, with the
+/// paired comparison of detected+possible against detected; writes DIR/conditions.{md,json}.
 int run_paper_conditions_command(const PaperCommand& command);
 /// §8: three castings, object 3 hidden below objects 1 and 2; returns 0 when the paper's result
 /// holds (object 1 rejected because of a possible object where object 3 lies, object 2 picked).
