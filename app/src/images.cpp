@@ -1,8 +1,11 @@
 #include "binpick/app/images.hpp"
 
+#include "bitmap_font.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 namespace binpick::app {
 
@@ -39,6 +42,70 @@ void draw_box(RgbImage& image, const Camera& camera, const OrientedBox& box_W, s
     if (ok[e[0]] && ok[e[1]]) draw_line(image, px[e[0]].x(), px[e[0]].y(), px[e[1]].x(), px[e[1]].y(), r, g, b);
 }
 
+namespace {
+
+constexpr Rgb kDetected{255, 255, 255}, kPossible{140, 140, 140}, kKnown{80, 220, 80}, kTarget{255, 150, 0}, kBin{70, 130, 230};
+constexpr Rgb kInk{20, 20, 20}, kPaper{255, 255, 255}, kStrip{235, 235, 235};
+
+constexpr int kCapHeight = 7;            // glyph rows above the baseline
+constexpr int kLine = kGlyphHeight + 3;  // text line pitch, unscaled
+
+/// One legend entry: a box outline in `swatch` (none for plain text), then `text`.
+struct LegendItem {
+  bool has_swatch = false;
+  Rgb swatch;
+  std::string text;
+};
+
+int item_width(const LegendItem& item, int scale) {
+  return (item.has_swatch ? (kCapHeight + 3) * scale : 0) + text_width(item.text, scale);
+}
+
+void draw_item(RgbImage& image, int x, int y, const LegendItem& item, int scale) {
+  if (item.has_swatch) {
+    const int side = kCapHeight * scale;
+    fill_rect(image, x, y, x + side, y + side, Rgb{60, 60, 60});
+    const Rgb c = item.swatch;
+    for (int t = 0; t < side; ++t)
+      for (int w = 0; w < scale; ++w) {
+        image.set(x + t, y + w, c.r, c.g, c.b);
+        image.set(x + t, y + side - 1 - w, c.r, c.g, c.b);
+        image.set(x + w, y + t, c.r, c.g, c.b);
+        image.set(x + side - 1 - w, y + t, c.r, c.g, c.b);
+      }
+    x += (kCapHeight + 3) * scale;
+  }
+  draw_text(image, x, y, item.text, kInk, scale);
+}
+
+/// Lays the items out left to right from row `y`, wrapping before `width`; draws them when
+/// `image` is given. Returns the number of lines used.
+int flow_legend(RgbImage* image, int y, int width, const std::vector<LegendItem>& items, int scale) {
+  const int margin = 4 * scale, gap = 8 * scale;
+  int x = margin, lines = items.empty() ? 0 : 1;
+  for (const LegendItem& item : items) {
+    const int w = item_width(item, scale);
+    if (x > margin && x + w > width - margin) {
+      x = margin;
+      ++lines;
+    }
+    if (image != nullptr) draw_item(*image, x, y + (lines - 1) * kLine * scale, item, scale);
+    x += w + gap;
+  }
+  return lines;
+}
+
+/// `top` with its legend drawn in a strip below it.
+RgbImage with_legend(const RgbImage& top, const std::vector<LegendItem>& items, int scale) {
+  const int lines = flow_legend(nullptr, 0, top.width, items, scale);
+  RgbImage out(top.width, top.height + lines * kLine * scale + 6 * scale, kStrip.r);
+  std::copy(top.rgb.begin(), top.rgb.end(), out.rgb.begin());
+  (void)flow_legend(&out, top.height + 4 * scale, top.width, items, scale);
+  return out;
+}
+
+}  // namespace
+
 void write_overlay_png(const std::filesystem::path& path, const DepthImage& depth, const Camera& camera, const Environment& env,
                        const recognition::RecognitionResult& result, const PickPlan* plan) {
   RgbImage image = depth_to_gray(depth);
@@ -56,29 +123,69 @@ void write_overlay_png(const std::filesystem::path& path, const DepthImage& dept
         p[2] = static_cast<std::uint8_t>((p[2] + ((h >> 16) & 0xff)) / 2);
       }
   }
-  // Uncertain first so reliable boxes draw on top.
-  for (const auto& box : env.boxes)
-    if (box.kind == BoxKind::kUncertain) draw_box(image, camera, box.box_W, 140, 140, 140);
+  int counts[4] = {0, 0, 0, 0};  // reliable, uncertain, known, bin
   for (const auto& box : env.boxes) {
-    if (box.kind == BoxKind::kReliable) draw_box(image, camera, box.box_W, 255, 255, 255);
-    if (box.kind == BoxKind::kKnown) draw_box(image, camera, box.box_W, 80, 220, 80);
+    if (box.kind == BoxKind::kReliable) ++counts[0];
+    if (box.kind == BoxKind::kUncertain) ++counts[1];
+    if (box.kind == BoxKind::kKnown) ++counts[2];
+    if (box.kind == BoxKind::kBin) ++counts[3];
   }
-  if (plan != nullptr && plan->found)
+  // Bin walls (not the floor, which would frame the whole image) first, then uncertain, so that
+  // reliable boxes draw on top.
+  for (const auto& box : env.boxes)
+    if (box.kind == BoxKind::kBin && box.source != 0) draw_box(image, camera, box.box_W, kBin.r, kBin.g, kBin.b);
+  for (const auto& box : env.boxes)
+    if (box.kind == BoxKind::kUncertain) draw_box(image, camera, box.box_W, kPossible.r, kPossible.g, kPossible.b);
+  for (const auto& box : env.boxes) {
+    if (box.kind == BoxKind::kReliable) draw_box(image, camera, box.box_W, kDetected.r, kDetected.g, kDetected.b);
+    if (box.kind == BoxKind::kKnown) draw_box(image, camera, box.box_W, kKnown.r, kKnown.g, kKnown.b);
+  }
+  const bool target = plan != nullptr && plan->found;
+  if (target)
     for (const auto& box : env.boxes)
-      if (box.kind == BoxKind::kReliable && box.source == plan->target) draw_box(image, camera, box.box_W, 255, 150, 0);
-  write_png_rgb(image, path);
+      if (box.kind == BoxKind::kReliable && box.source == plan->target)
+        draw_box(image, camera, box.box_W, kTarget.r, kTarget.g, kTarget.b);
+
+  // What the colours mean, below the image.
+  std::vector<LegendItem> items;
+  if (counts[0] > 0 || counts[2] == 0)
+    items.push_back({true, kDetected, "detected (" + std::to_string(result.detected.size()) + ")"});
+  if (counts[1] > 0 || !result.possible.empty())
+    items.push_back({true, kPossible,
+                     "possible (" + std::to_string(result.possible.size()) + " objects, " + std::to_string(counts[1]) +
+                         (counts[1] == 1 ? " box)" : " boxes)")});
+  if (counts[2] > 0) items.push_back({true, kKnown, "known (" + std::to_string(counts[2]) + ")"});
+  if (target) items.push_back({true, kTarget, "target"});
+  if (counts[3] > 0) items.push_back({true, kBin, "bin"});
+  items.push_back(
+      {false,
+       {},
+       "tints: " + std::to_string(result.stats.planes) + " planes, " + std::to_string(result.stats.cylinders) + " cylinders"});
+  items.push_back({false, {}, "gray: depth, near = bright"});
+  const RgbImage out = with_legend(image, items, image.width >= 600 ? 2 : 1);
+  write_png_rgb(out, path);
 }
 
 void write_hough_png(const std::filesystem::path& path, const std::vector<recognition::HoughCell>& cells, int model) {
-  const int panel = 300, margin = 10;
-  RgbImage image(3 * panel + 4 * margin, panel + 2 * margin, 255);
-  int max_votes = 1;
+  // Three panels with room for tick labels (left, below) and a title (above), then a legend strip.
+  const int panel = 300, left = 48, right = 14, top = 28, below = 44;
+  const int cell_w = left + panel + right;
+  RgbImage image(3 * cell_w, top + panel + below, kPaper.r);
+  int max_votes = 1, high_cells = 0, shown = 0;
   for (const auto& c : cells)
-    if (model < 0 || c.model == model) max_votes = std::max(max_votes, c.votes);
+    if (model < 0 || c.model == model) {
+      max_votes = std::max(max_votes, c.votes);
+      ++shown;
+      if (c.high) ++high_cells;
+    }
   const int axes[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  const char* names[3] = {"rx", "ry", "rz"};
   for (int k = 0; k < 3; ++k) {
-    const int x0 = margin + k * (panel + margin), y0 = margin;
-    // frame and axes through the origin (the identity rotation)
+    const int x0 = k * cell_w + left, y0 = top;
+    const std::string h = names[axes[k][0]], v = names[axes[k][1]];
+    const std::string title = v + " against " + h + " (rad)";
+    draw_text(image, x0 + (panel - text_width(title, 2)) / 2, 5, title, kInk, 2);
+    // frame, and axes through the origin (the identity rotation)
     for (int t = 0; t <= panel; ++t) {
       image.set(x0 + t, y0, 0, 0, 0);
       image.set(x0 + t, y0 + panel, 0, 0, 0);
@@ -87,6 +194,21 @@ void write_hough_png(const std::filesystem::path& path, const std::vector<recogn
       image.set(x0 + t, y0 + panel / 2, 210, 210, 210);
       image.set(x0 + panel / 2, y0 + t, 210, 210, 210);
     }
+    // ticks at -pi, 0, pi on both axes
+    const char* tick_text[3] = {"-pi", "0", "pi"};
+    for (int t = 0; t < 3; ++t) {
+      const int at = t * panel / 2;
+      for (int d = 1; d <= 4; ++d) {
+        image.set(x0 + at, y0 + panel + d, 0, 0, 0);
+        image.set(x0 - d, y0 + panel - at, 0, 0, 0);
+      }
+      const int w = text_width(tick_text[t]);
+      draw_text(image, std::clamp(x0 + at - w / 2, x0 - left + 1, x0 + panel + right - w - 1), y0 + panel + 7, tick_text[t],
+                kInk);
+      draw_text(image, x0 - 6 - w, y0 + panel - at - kCapHeight / 2, tick_text[t], kInk);
+    }
+    draw_text(image, x0 + (panel - text_width(h, 2)) / 2, y0 + panel + 7 + kGlyphHeight + 2, h, kInk, 2);
+    draw_text_up(image, x0 - left + 2, y0 + (panel - text_width(v, 2)) / 2, v, kInk, 2);
     // Low-vote cells first, so peaks are drawn on top.
     std::vector<const recognition::HoughCell*> order;
     for (const auto& c : cells)
@@ -109,7 +231,12 @@ void write_hough_png(const std::filesystem::path& path, const std::vector<recogn
         }
     }
   }
-  write_png_rgb(image, path);
+  const std::vector<LegendItem> items = {
+      {true, Rgb{220, 30, 30}, "cell of a high peak (" + std::to_string(high_cells) + ")"},
+      {true, Rgb{120, 120, 120}, "other voted cell (" + std::to_string(shown - high_cells) + ")"},
+      {false, {}, "orientation = rotation vector; square side grows with votes (most: " + std::to_string(max_votes) + ")"}};
+  const RgbImage out = with_legend(image, items, 2);
+  write_png_rgb(out, path);
 }
 
 }  // namespace binpick::app
