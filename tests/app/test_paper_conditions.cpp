@@ -36,11 +36,13 @@ nlohmann::json read_json(const std::filesystem::path& path) { return nlohmann::j
 
 TEST(PaperConditions, PairedComparisonOfTheSameTrials) {
   const auto dir = fresh("paired");
-  ASSERT_EQ(run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions",
-                 "detected,detected+possible", "--set", "loop.max_attempts=4", "--no-images", "--out", dir.string()}),
-            0);
+  ASSERT_EQ(
+      run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
+           "--set", "loop.max_attempts=4", "--mode", "kinematic", "--no-images", "--out", dir.string()}),
+      0);
   const auto j = read_json(dir / "conditions.json");
   EXPECT_EQ(j["execution"], "kinematic");
+  EXPECT_NE(read_text_file(dir / "conditions.md").find("Execution: kinematic."), std::string::npos);
   EXPECT_EQ(j["seed"], 10000);
   EXPECT_TRUE(j["held_out"].get<bool>());
   EXPECT_EQ(j["overrides"], nlohmann::json::array({"loop.max_attempts=4"}));
@@ -96,11 +98,14 @@ TEST(PaperConditions, PairedComparisonOfTheSameTrials) {
   const auto dir2 = fresh("paired_j2");
   ASSERT_EQ(
       run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
-           "--set", "loop.max_attempts=4", "--no-images", "--jobs", "2", "--out", dir2.string()}),
+           "--set", "loop.max_attempts=4", "--mode", "kinematic", "--no-images", "--jobs", "2", "--out", dir2.string()}),
       0);
   EXPECT_EQ(read_text_file(dir / "conditions.md"), read_text_file(dir2 / "conditions.md"));
 
-  // --resume refuses a folder of other settings.
+  // --resume refuses a folder of other settings: another scene key, another execution mode.
+  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
+                 "loop.max_attempts=4", "--mode", "physical", "--no-images", "--resume", "--out", dir.string()}),
+            2);
   EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
                  "loop.max_attempts=5", "--no-images", "--resume", "--out", dir.string()}),
             2);
