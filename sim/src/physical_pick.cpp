@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <optional>
 #include <sstream>
 
@@ -238,12 +239,64 @@ Patch pad_patch(const ModelShape& shape, const Pose& X_WO, const Pose& X_WG, con
   return patch;
 }
 
+/// A box in the world: a hand body, or the bounding box of one convex part of a body in that part's frame.
+struct PartBox {
+  btTransform X_WA;
+  btVector3 half;
+  void aabb(btVector3& lo, btVector3& hi) const {
+    const btMatrix3x3 abs_R = X_WA.getBasis().absolute();
+    const btVector3 extent(abs_R[0].dot(half), abs_R[1].dot(half), abs_R[2].dot(half));
+    lo = X_WA.getOrigin() - extent;
+    hi = X_WA.getOrigin() + extent;
+  }
+  /// The boxes come within `reach` of each other, or might: the separating-axis test on the 15
+  /// axes of two boxes, each side's extent grown by `reach` (conservative at edges and corners).
+  [[nodiscard]] bool within(const PartBox& other, btScalar reach) const {
+    const btMatrix3x3& A = X_WA.getBasis();
+    const btMatrix3x3& B = other.X_WA.getBasis();
+    const btVector3 d = other.X_WA.getOrigin() - X_WA.getOrigin();
+    const auto separated = [&](const btVector3& axis) {
+      const btScalar length = axis.length();
+      if (length < btScalar(1e-6)) return false;  // parallel edges: the face axes decide
+      btScalar ra = 0, rb = 0;
+      for (int i = 0; i < 3; ++i) {
+        ra += half[i] * btFabs(A.getColumn(i).dot(axis));
+        rb += other.half[i] * btFabs(B.getColumn(i).dot(axis));
+      }
+      return btFabs(d.dot(axis)) > ra + rb + reach * length;
+    };
+    for (int i = 0; i < 3; ++i)
+      if (separated(A.getColumn(i)) || separated(B.getColumn(i))) return false;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (separated(A.getColumn(i).cross(B.getColumn(j)))) return false;
+    return true;
+  }
+};
+
+/// The bounding boxes of a body's convex parts, in the world.
+void part_boxes(const btCollisionObject& body, std::vector<PartBox>& out) {
+  const auto* compound = static_cast<const btCompoundShape*>(body.getCollisionShape());
+  const btTransform& X_WB = body.getWorldTransform();
+  for (int i = 0; i < compound->getNumChildShapes(); ++i) {
+    btVector3 lo, hi;
+    compound->getChildShape(i)->getAabb(btTransform::getIdentity(), lo, hi);
+    btTransform X_WC = X_WB * compound->getChildTransform(i);
+    X_WC.setOrigin(X_WC * (0.5 * (lo + hi)));
+    out.push_back({X_WC, 0.5 * (hi - lo)});
+  }
+}
+
 /// Steps the world while the hand works in it. Only what the pick can move is simulated: the rest
 /// of the settled pile is held fixed (World::Impl::freeze, as settle() holds quiet bodies) until
-/// the hand, the held part or a moving body comes near it, then thawed.
+/// the hand, the held part or a moving body comes near it, then thawed. A body the hand has passed
+/// that is still where it rested goes back to being held (the rule of hold_rest, applied at every
+/// step), and what the pile does after the hand has gone is settled only for the bodies that moved.
 class PickStepper {
  public:
-  PickStepper(World::Impl& w, const Hand& hand) : w_(w), hand_(hand), moved_(w.bodies.size(), 0) {}
+  PickStepper(World::Impl& w, const Hand& hand)
+      : w_(w), hand_(hand), start_(poses()), window_steps_(std::max(1, static_cast<int>(std::ceil(
+                                                                             w.scene.drop.settle_window / w.scene.drop.time_step)))) {}
 
   /// Freezes every body but those the hand may reach and what rests on them.
   void hold_rest() {
@@ -264,62 +317,136 @@ class PickStepper {
   }
 
   /// One step: fixed bodies the hand or the held part may reach in it are thawed first, those a
-  /// moving body pushes, carries or is about to hit after it.
+  /// moving body pushes, carries or is about to hit after it; then bodies out of reach that are
+  /// still where they rested are held again.
   void step(const btCollisionObject* held) {
     const std::vector<char> wake = near(held);
     for (auto& body : w_.bodies)
       if (wake[static_cast<std::size_t>(body.id)]) w_.thaw(body);
-    w_.thaw_threatened();
+    w_.thaw_threatened(held);
     w_.step();
     w_.thaw_disturbed();
-    for (const auto& body : w_.bodies)
-      if (body.rigid && !body.frozen) moved_[static_cast<std::size_t>(body.id)] = 1;
+    hold_unmoved(held);
+    history_.push_back(poses());
+    if (history_.size() > static_cast<std::size_t>(window_steps_) + 1) history_.pop_front();
   }
 
-  /// After the hand has left: the bodies it simulated (and what they can move) settle, the rest
+  /// Before the hand lets go: the bodies the resettle must simulate. A dynamic body counts unless
+  /// settle()'s own test finds it at rest (net motion over the last window below the thresholds;
+  /// a pick shorter than a window: still where it rested and slower than the thresholds); bodies
+  /// touching the hand or the held part count always (they lose a support or a push).
+  void end(const btCollisionObject* held) {
+    const std::vector<char> touching_hand = near(held, 0.0f);
+    const bool window = history_.size() == static_cast<std::size_t>(window_steps_) + 1;
+    seeds_.clear();
+    for (const auto& body : w_.bodies) {
+      if (!body.rigid || body.frozen) continue;
+      const auto i = static_cast<std::size_t>(body.id);
+      const bool at_rest = window ? !moved(body, history_.front()[i]) : unmoved(body);
+      if (body.rigid.get() == held || touching_hand[i] || !at_rest) seeds_.push_back(body.id);
+    }
+  }
+
+  /// After the hand has left: the bodies end() chose (and what they can move) settle, the rest
   /// starts fixed where it rested (settle()'s resume from rest); `removed` leave the bin first.
   SettleReport resettle(const std::vector<int>& removed) {
     w_.thaw_all();
     w_.at_rest = true;
-    w_.disturbed.clear();
-    for (const auto& body : w_.bodies)
-      if (body.rigid && moved_[static_cast<std::size_t>(body.id)]) w_.disturbed.push_back(body.id);
+    w_.disturbed = seeds_;
     for (int id : removed) w_.remove(id);
     return w_.settle();
   }
 
  private:
-  /// Bodies whose box comes within kReach of a hand body's or the held part's box.
-  std::vector<char> near(const btCollisionObject* held) const {
-    // Ahead of the hand at the lift's top speed over a step (2 mm at 0.5 m/s and 240 Hz), with room.
-    constexpr btScalar kReach = 0.005f;
-    std::vector<std::pair<btVector3, btVector3>> movers;
-    const auto add = [&](const btCollisionObject* o) {
+  std::vector<btTransform> poses() const {
+    std::vector<btTransform> out(w_.bodies.size(), btTransform::getIdentity());
+    for (const auto& body : w_.bodies)
+      if (body.rigid) out[static_cast<std::size_t>(body.id)] = body.rigid->getWorldTransform();
+    return out;
+  }
+  /// settle()'s test: moved more than drop.settle_linear / settle_angular allow over a window since `from`.
+  bool moved(const Body& body, const btTransform& from) const {
+    const DropParams& d = w_.scene.drop;
+    const double window = window_steps_ * d.time_step;
+    const btTransform& now = body.rigid->getWorldTransform();
+    btQuaternion q;
+    (from.getBasis().transpose() * now.getBasis()).getRotation(q);
+    const double angle = q.getAngle();
+    return (now.getOrigin() - from.getOrigin()).length() > d.settle_linear * window ||
+           std::min(angle, 2 * M_PI - angle) > d.settle_angular * window;
+  }
+  /// Where it rested when the pick began (within settle()'s allowance for a window) and slower than
+  /// the settle thresholds (the bodies' sleeping thresholds) now.
+  bool unmoved(const Body& body) const {
+    const DropParams& d = w_.scene.drop;
+    const btRigidBody& r = *body.rigid;
+    return !moved(body, start_[static_cast<std::size_t>(body.id)]) && r.getLinearVelocity().length() < d.settle_linear &&
+           r.getAngularVelocity().length() < d.settle_angular;
+  }
+  /// Freezes dynamic bodies out of the hand's reach that are still where they rested and rest
+  /// only on the bin and held bodies (World::Impl::freeze_quiet: a body on a moving one stays dynamic).
+  void hold_unmoved(const btCollisionObject* held) {
+    const std::vector<char> reach = near(held);
+    std::vector<int> movers;
+    bool any = false;
+    for (const auto& body : w_.bodies) {
+      if (!body.rigid || body.frozen) continue;
+      const bool keep = body.rigid.get() == held || reach[static_cast<std::size_t>(body.id)] || !unmoved(body);
+      if (keep) {
+        movers.push_back(body.id);
+      } else {
+        any = true;
+      }
+    }
+    if (any) w_.freeze_quiet(movers);
+  }
+  /// Bodies that come within `reach` of a hand body or the held part: a box of one of their convex
+  /// parts (the part's own bounding box, turned with it) within `reach` of a hand box or a box of
+  /// the held part's parts. The default is ahead of the hand at the lift's top speed over a step
+  /// (2 mm at 0.5 m/s and 240 Hz), with room. Boxes of the parts, not of the bodies: a tilted
+  /// casting's world box holds several neighbours it is nowhere near.
+  std::vector<char> near(const btCollisionObject* held, btScalar reach = 0.005f) const {
+    std::vector<PartBox> movers;
+    for (const btRigidBody* b : hand_.bodies()) {
+      const auto* box = static_cast<const btBoxShape*>(b->getCollisionShape());
+      movers.push_back({b->getWorldTransform(), box->getHalfExtentsWithMargin()});
+    }
+    if (held != nullptr) part_boxes(*held, movers);
+    btVector3 lo_all(BT_LARGE_FLOAT, BT_LARGE_FLOAT, BT_LARGE_FLOAT), hi_all = -lo_all;
+    for (const PartBox& m : movers) {
       btVector3 lo, hi;
-      o->getCollisionShape()->getAabb(o->getWorldTransform(), lo, hi);
-      movers.emplace_back(lo - btVector3(kReach, kReach, kReach), hi + btVector3(kReach, kReach, kReach));
-    };
-    for (const btRigidBody* b : hand_.bodies()) add(b);
-    if (held != nullptr) add(held);
+      m.aabb(lo, hi);
+      lo_all.setMin(lo);
+      hi_all.setMax(hi);
+    }
+    const btVector3 pad(reach, reach, reach);
+    lo_all -= pad;
+    hi_all += pad;
     std::vector<char> out(w_.bodies.size(), 0);
+    std::vector<PartBox> parts;
     for (const auto& body : w_.bodies) {
       if (!body.rigid || body.rigid.get() == held) continue;
       btVector3 lo, hi;
       body.rigid->getAabb(lo, hi);
-      for (const auto& [mlo, mhi] : movers) {
-        if (lo.x() <= mhi.x() && mlo.x() <= hi.x() && lo.y() <= mhi.y() && mlo.y() <= hi.y() && lo.z() <= mhi.z() &&
-            mlo.z() <= hi.z()) {
-          out[static_cast<std::size_t>(body.id)] = 1;
-          break;
-        }
-      }
+      if (lo.x() > hi_all.x() || hi.x() < lo_all.x() || lo.y() > hi_all.y() || hi.y() < lo_all.y() || lo.z() > hi_all.z() ||
+          hi.z() < lo_all.z())
+        continue;
+      parts.clear();
+      part_boxes(*body.rigid, parts);
+      bool hit = false;
+      for (std::size_t i = 0; i < parts.size() && !hit; ++i)
+        for (std::size_t j = 0; j < movers.size() && !hit; ++j) hit = parts[i].within(movers[j], reach);
+      out[static_cast<std::size_t>(body.id)] = hit ? 1 : 0;
     }
     return out;
   }
 
   World::Impl& w_;
   const Hand& hand_;
-  std::vector<char> moved_;
+  std::vector<btTransform> start_;  ///< poses when the pick began (the pile at rest)
+  int window_steps_;
+  std::deque<std::vector<btTransform>> history_;  ///< poses after each of the last window_steps_ + 1 steps
+  std::vector<int> seeds_;
 };
 
 /// The grip on a part: a rigid constraint to the palm standing for the pads' friction, and the
@@ -642,6 +769,7 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
     outcome.kind = PickOutcome::kGraspMiss;
     detail << to_string(outcome.kind) << ": finger -y stopped on " << touch_text(outcome.finger_touch[0]) << ", finger +y on "
            << touch_text(outcome.finger_touch[1]) << "; fingers closed to " << outcome.closed_opening << " m";
+    stepper.end(nullptr);
     hand.reset();
     outcome.resettle = stepper.resettle({});
     outcome.detail = detail.str();
@@ -661,6 +789,7 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
     outcome.kind = PickOutcome::kSlipped;
     outcome.slip_phase = slip_phase;
     detail << to_string(outcome.kind) << ": object " << target << " moved out of the closing fingers";
+    stepper.end(nullptr);
     hand.reset();
     outcome.resettle = stepper.resettle({});
     outcome.detail = detail.str();
@@ -777,6 +906,7 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
     for (int id : outcome.entangled)
       if (lowest_point_z(w, w.bodies[static_cast<std::size_t>(id)]) > rim) outcome.carried_out.push_back(id);
   }
+  stepper.end(held.rigid.get());
   grip.reset();
   hand.reset();
   outcome.resettle = stepper.resettle(outcome.carried_out);

@@ -419,7 +419,7 @@ void World::Impl::thaw_disturbed() {
   for (int id : wake) thaw(bodies[static_cast<std::size_t>(id)]);
 }
 
-void World::Impl::thaw_threatened() {
+void World::Impl::thaw_threatened(const btCollisionObject* carried) {
   // Faster than this at its extremity a body falls (after 13 mm of free fall) or tumbles; a body
   // creeping or rocking on the pile does not thaw its neighbours (measured: at 0.1 m/s piles of
   // 50 and 100 castings took ~10-60 % more steps, thawed bodies disturbing the next ones).
@@ -441,7 +441,8 @@ void World::Impl::thaw_threatened() {
     const Body& ba = bodies[static_cast<std::size_t>(a->getUserIndex())];
     const Body& bb = bodies[static_cast<std::size_t>(b->getUserIndex())];
     if (!ba.rigid || !bb.rigid || ba.frozen == bb.frozen) continue;
-    if (fast(ba.frozen ? bb : ba)) wake.push_back(ba.frozen ? ba.id : bb.id);
+    const Body& mover = ba.frozen ? bb : ba;
+    if (mover.rigid.get() != carried && fast(mover)) wake.push_back(ba.frozen ? ba.id : bb.id);
   }
   for (int id : wake) thaw(bodies[static_cast<std::size_t>(id)]);
 }

@@ -89,8 +89,10 @@ struct World::Impl {
   /// Thaws frozen bodies that a moving body now supports or pushes harder than it weighs.
   void thaw_disturbed();
   /// Thaws frozen bodies that a fast body may reach in the next step (before it hits them: a
-  /// fixed body would take the whole impact and the one hit would not move).
-  void thaw_threatened();
+  /// fixed body would take the whole impact and the one hit would not move). A `carried` body
+  /// (held by the hand) is left to the caller, which knows where the hand goes: its fattened
+  /// broadphase box at the lift's speed spans bodies it passes centimetres away.
+  void thaw_threatened(const btCollisionObject* carried = nullptr);
   /// Bodies a removal can move: `seeds` and, repeatedly, every body touching one of them that it
   /// does not simply rest on (resting on it or leaning on it). Sorted ids.
   [[nodiscard]] std::vector<int> dependents(std::vector<int> seeds) const;

@@ -223,6 +223,34 @@ TEST(PhysicalPick, NeighboursDisturbedByAPickAreReported) {
   (void)support;
 }
 
+TEST(PhysicalPick, ABodyThePickPassesWithoutMovingItIsNotResettled) {
+  // A box 3 mm beside the target: within the held part's reach while it rises past (so simulated),
+  // never pushed. Still where it rested once the target is above it, it is held fixed again, and
+  // the resettle after the pick has nothing to simulate.
+  World w(make_scene(1, LayoutKind::kExplicit), {make_box_model()});
+  const int target = w.add_object(0, pose_from_xyz_rpy({0, 0, 0.0155}, {0, 0, 0}));
+  const int beside = w.add_object(0, pose_from_xyz_rpy({0.063, 0, 0.0155}, {0, 0, 0}));
+  ASSERT_TRUE(w.settle().settled);
+  const Pose before = w.ground_truth()[static_cast<std::size_t>(beside)].X_WO;
+  const PickOutcome out = w.execute_pick(top_down_plan(centre_of(w, target), 0.06), GripperModel{}, ExecutionParams{});
+  ASSERT_EQ(out.kind, PickOutcome::kSuccess) << out.detail;
+  EXPECT_TRUE(out.resettle.settled);
+  EXPECT_EQ(out.resettle.steps, 0);
+  EXPECT_TRUE(out.disturbed.empty());
+  const Pose after = w.ground_truth()[static_cast<std::size_t>(beside)].X_WO;
+  EXPECT_LT((after.translation() - before.translation()).norm(), 2e-4);
+  // The same box leaning on the target is carried off its support: the resettle lets it fall.
+  World lean(make_scene(1, LayoutKind::kExplicit), {make_box_model()});
+  const int held = lean.add_object(0, pose_from_xyz_rpy({0, 0, 0.0155}, {0, 0, 0}));
+  const int on_top = lean.add_object(0, pose_from_xyz_rpy({0.045, 0, 0.0465}, {0, 0, 0}));
+  ASSERT_TRUE(lean.settle().settled);
+  const PickOutcome carried = lean.execute_pick(top_down_plan(centre_of(lean, held), 0.06), GripperModel{}, ExecutionParams{});
+  ASSERT_EQ(carried.grasped, held) << carried.detail;
+  EXPECT_GT(carried.resettle.steps, 0);
+  EXPECT_TRUE(carried.resettle.settled);
+  EXPECT_LT(centre_of(lean, on_top).z(), 0.03) << "the box resting on the target should have dropped to the floor";
+}
+
 /// The plan level_grasp_plan makes for a world's ground truth.
 PickPlan level_plan(const World& w, double lift = 0.25) {
   std::vector<Pose> poses;
