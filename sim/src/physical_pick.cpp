@@ -723,8 +723,21 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
       detail << to_string(outcome.kind) << ": " << hit.part << " hit "
              << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object)) << " at fraction "
              << outcome.at_fraction << " (depth " << hit.depth << " m)";
-      push_on(w, sweep, samples, hit_sample, params.push_distance);
-      outcome.resettle = w.settle();
+      // The arm does not stop at once: the hand pushes on for push_distance, then withdraws, and
+      // what it moved settles (push_on's motion, with the rest of the pile held as in a pick).
+      auto hand = std::make_unique<Hand>(w, gripper, plan.jaw_opening, samples[hit_sample].X_WG, samples[hit_sample].arm_W);
+      PickStepper stepper(w, *hand);
+      w.activate_all();
+      stepper.hold_rest();
+      double pushed = 0.0;
+      for (std::size_t i = hit_sample + 1; i < samples.size() && pushed < params.push_distance; ++i) {
+        pushed += (samples[i].X_WG.translation() - samples[i - 1].X_WG.translation()).norm();
+        hand->move(samples[i].X_WG, samples[i].arm_W);
+        stepper.step(nullptr);
+      }
+      stepper.end(nullptr);
+      hand.reset();
+      outcome.resettle = stepper.resettle({});
       outcome.detail = detail.str();
       return outcome;
     }
