@@ -711,18 +711,7 @@ PickOutcome execute_physical(World::Impl& w, const PickPlan& plan, const Gripper
     }
     w.world.getDispatchInfo().m_enableSatConvex = false;
     if (hit_sample < samples.size()) {
-      outcome.kind = PickOutcome::kCollision;
-      outcome.hit_part = hit.part;
-      outcome.penetration = hit.depth;
-      outcome.at_fraction = samples[hit_sample].fraction;
-      if (hit.what->getUserIndex2() == kKindBin) {
-        outcome.hit_bin = true;
-      } else {
-        outcome.hit_object = hit.what->getUserIndex();
-      }
-      detail << to_string(outcome.kind) << ": " << hit.part << " hit "
-             << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object)) << " at fraction "
-             << outcome.at_fraction << " (depth " << hit.depth << " m)";
+      record_collision(hit, samples[hit_sample], outcome, detail);
       // The arm does not stop at once: the hand pushes on for push_distance, then withdraws, and
       // what it moved settles (push_on's motion, with the rest of the pile held as in a pick).
       auto hand = std::make_unique<Hand>(w, gripper, plan.jaw_opening, samples[hit_sample].X_WG, samples[hit_sample].arm_W);

@@ -79,19 +79,8 @@ PickOutcome execute_kinematic(World::Impl& w, const PickPlan& plan, const Grippe
 
   std::ostringstream detail;
   if (hit_sample < samples.size()) {
-    outcome.kind = PickOutcome::kCollision;
-    outcome.hit_part = hit.part;
-    outcome.penetration = hit.depth;
-    outcome.at_fraction = samples[hit_sample].fraction;
+    record_collision(hit, samples[hit_sample], outcome, detail);
     outcome.grasped = samples[hit_sample].lift ? target : -1;
-    if (hit.what->getUserIndex2() == kKindBin) {
-      outcome.hit_bin = true;
-    } else {
-      outcome.hit_object = hit.what->getUserIndex();
-    }
-    detail << to_string(outcome.kind) << ": " << hit.part << " hit "
-           << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object)) << " at fraction "
-           << outcome.at_fraction << " (depth " << hit.depth << " m)";
     push_on(w, sweep, samples, hit_sample, params.push_distance);
   } else if (target < 0) {
     outcome.kind = PickOutcome::kGraspMiss;

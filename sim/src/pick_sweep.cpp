@@ -186,6 +186,21 @@ std::vector<OrientedBox> Sweep::boxes_at(const Sample& s) const {
   return boxes;
 }
 
+void record_collision(const Hit& hit, const Sample& sample, PickOutcome& outcome, std::ostream& detail) {
+  outcome.kind = PickOutcome::kCollision;
+  outcome.hit_part = hit.part;
+  outcome.penetration = hit.depth;
+  outcome.at_fraction = sample.fraction;
+  if (hit.what->getUserIndex2() == kKindBin) {
+    outcome.hit_bin = true;
+  } else {
+    outcome.hit_object = hit.what->getUserIndex();
+  }
+  detail << to_string(outcome.kind) << ": " << hit.part << " hit "
+         << (outcome.hit_bin ? std::string("the bin") : "object " + std::to_string(outcome.hit_object)) << " at fraction "
+         << outcome.at_fraction << " (depth " << hit.depth << " m)";
+}
+
 void push_on(World::Impl& w, const Sweep& sweep, const std::vector<Sample>& samples, std::size_t hit_sample,
              double push_distance) {
   std::vector<std::unique_ptr<btDefaultMotionState>> states;

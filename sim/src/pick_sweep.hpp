@@ -5,6 +5,7 @@
 
 #include "world_impl.hpp"
 
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,10 @@ class Sweep {
   std::vector<std::unique_ptr<Probe>> probes_;
   std::vector<std::unique_ptr<Probe>> arm_probes_;
 };
+
+/// Fills `outcome` as a collision at `sample` from the sweep's hit (what was hit, by which part,
+/// where, how deep) and writes its log line to `detail`. Both modes record a swept contact so.
+void record_collision(const Hit& hit, const Sample& sample, PickOutcome& outcome, std::ostream& detail);
 
 /// After a first contact at samples[hit]: the hand's boxes, kinematic bodies in the world, keep
 /// moving along the samples for push_distance with physics (the arm does not stop at once), then
