@@ -68,13 +68,14 @@ int run_cli(int argc, char** argv) {
   model->add_option("--name", model_cmd.name, "model name (default: the mesh's stem or the model file's name)");
   model->add_option("--out", model_cmd.out, "model file to write (YAML)");
   model->add_option("--gripper", model_cmd.gripper,
-                    "gripper file (YAML: a scene's planning.gripper keys, plus friction and clearance) for grasp synthesis");
+                    "gripper file (YAML: a scene's planning.gripper keys, plus clearance) for grasp synthesis");
   double max_opening = 0, friction = 0, clearance = 0;
   int max_grasps = 0;
   auto* max_opening_opt = model->add_option("--max-opening", max_opening, "m, the jaws' largest opening (default 0.16)")
                               ->check(CLI::Range(0.001, 2.0));
-  auto* friction_opt = model->add_option("--friction", friction, "friction between finger pads and part (default 0.5)")
-                           ->check(CLI::Range(0.01, 10.0));
+  auto* friction_opt =
+      model->add_option("--friction", friction, "finger_friction: friction between finger pads and part (default 0.5)")
+          ->check(CLI::Range(0.01, 10.0));
   auto* clearance_opt = model->add_option("--clearance", clearance, "m the jaws open beyond the contacts (default 0.01)")
                             ->check(CLI::Range(0.0, 1.0));
   auto* max_grasps_opt =

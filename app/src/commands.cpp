@@ -61,11 +61,13 @@ int run_model_command(const ModelCommand& command) {
   if (!command.gripper.empty()) {
     const GripperFile file = load_gripper_file(command.gripper);
     gripper = file.gripper;
-    if (file.friction) synthesis.friction = *file.friction;
     if (file.clearance) synthesis.clearance = *file.clearance;
   }
   if (command.max_opening) gripper.max_opening = *command.max_opening;
-  if (command.friction) synthesis.friction = *command.friction;
+  // One pad, one coefficient: the friction cone of synthesis is the friction the pads grip with
+  // in physical execution.
+  if (command.friction) gripper.finger_friction = *command.friction;
+  synthesis.friction = gripper.finger_friction;
   if (command.clearance) synthesis.clearance = *command.clearance;
   if (command.max_grasps) synthesis.max_grasps = *command.max_grasps;
 

@@ -162,7 +162,7 @@ void parse_gripper(const Parser& p, const YAML::Node& g, const std::string& gp, 
   gr.capture_across_jaw = p.number(g, gp, "capture_across_jaw", gr.capture_across_jaw, 0.0, 0.5);
   gr.capture_angle = p.number(g, gp, "capture_angle", gr.capture_angle, 0.0, M_PI);
   gr.grip_force = p.number(g, gp, "grip_force", gr.grip_force, 1e-3, 1e5);
-  gr.finger_friction = p.number(g, gp, "finger_friction", gr.finger_friction, 0.0, 10.0);
+  gr.finger_friction = p.number(g, gp, "finger_friction", gr.finger_friction, 0.01, 10.0);
   gr.closing_speed = p.number(g, gp, "closing_speed", gr.closing_speed, 1e-3, 10.0);
 }
 
@@ -481,12 +481,10 @@ GripperFile load_gripper_file(const std::filesystem::path& path) {
   if (!root.IsMap())
     throw InputError(path.string() + ": expected a YAML mapping of gripper keys (max_opening, finger_half_extents, ...)");
   std::vector<const char*> keys = kGripperKeys;
-  keys.push_back("friction");
   keys.push_back("clearance");
   p.check_keys(root, "", keys);
   GripperFile file;
   parse_gripper(p, root, "", file.gripper);
-  if (root["friction"].IsDefined()) file.friction = p.number(root, "", "friction", 0.5, 0.01, 10.0);
   if (root["clearance"].IsDefined()) file.clearance = p.number(root, "", "clearance", 0.01, 0.0, 1.0);
   return file;
 }

@@ -148,7 +148,7 @@ TEST_F(CliModelTest, BadGripperFilesAndFlagsExitTwoWithOneLine) {
             "binpick: error: " + kGrippers +
                 "unknown_key.yaml:2: key 'finger_lenght': unknown key (expected one of: palm_half_extents, "
                 "finger_half_extents, max_opening, finger_reach, capture_along_jaw, capture_across_jaw, capture_angle, "
-                "grip_force, finger_friction, closing_speed, friction, clearance)\n");
+                "grip_force, finger_friction, closing_speed, clearance)\n");
   EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "out_of_range.yaml"}),
             "binpick: error: " + kGrippers + "out_of_range.yaml:1: key 'max_opening': value -0.1 out of range [0.001, 2]\n");
   EXPECT_EQ(error_of({"model", mesh(), "--gripper", kGrippers + "no_such_gripper.yaml"}),

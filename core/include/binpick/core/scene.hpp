@@ -146,7 +146,6 @@ Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& sou
 /// level, plus what grasp synthesis needs beyond the gripper's shape.
 struct GripperFile {
   GripperModel gripper;
-  std::optional<double> friction;   ///< Coulomb friction between finger pads and part
   std::optional<double> clearance;  ///< m the jaws open beyond the contact distance
 };
 
