@@ -129,7 +129,10 @@ def main():
          "BM_HeapDropAndSettleModelsCasting/20", None),
         ("drop & settle, 50 castings (models/casting)", gb(sim, "BM_HeapDropAndSettleModelsCasting/50/iterations:2"),
          "BM_HeapDropAndSettleModelsCasting/50", None),
-        ("pick execution (approach, hit, resettle)", gb(sim, "BM_PickExecution/iterations:3"), "BM_PickExecution", None),
+        ("pick execution, physical (sweep, close, lift, release, resettle; median per pick)",
+         gb_counter(sim, "BM_PickExecution/1/iterations:15", "median_ms"), "BM_PickExecution/1 (median_ms)", None),
+        ("pick execution, kinematic (sweep, capture, removal, resettle; median per pick)",
+         gb_counter(sim, "BM_PickExecution/0/iterations:15", "median_ms"), "BM_PickExecution/0 (median_ms)", None),
         ("paper layout (20 blocks apart)", gb(sim, "BM_PaperSimLayout/iterations:4"), "BM_PaperSimLayout", None),
     ]
     lines = []
