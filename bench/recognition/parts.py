@@ -87,6 +87,21 @@ def write_scene(a, key, preset, objects, count):
     return path, os.path.join(a.cache, "frames", f"{key}-{preset}-{tag}")
 
 
+def recognition_scene(a, scene):
+    """The scene `recognize` reads: the rendered scene plus the --recognition block, if any (rendering
+    does not depend on recognition's keys, so both share the rendered frames)."""
+    if not a.recognition_text:
+        return scene, ""
+    text = open(scene).read().rstrip("\n") + "\n" + a.recognition_text
+    tag = hashlib.sha256(text.encode()).hexdigest()[:10]
+    path = scene[: -len(".yaml")] + f"-recognition-{tag}.yaml"
+    if not os.path.exists(path):
+        with open(path + ".tmp", "w") as f:
+            f.write(text)
+        os.replace(path + ".tmp", path)
+    return path, "-" + tag
+
+
 def frame(a, scene, frames_dir, models, seed, key, preset):
     """Render (once) and recognize one frame; returns the per-model counts and the time."""
     d = os.path.join(frames_dir, str(seed))
@@ -96,11 +111,12 @@ def frame(a, scene, frames_dir, models, seed, key, preset):
         run([a.binpick, "render", scene, "--seed", str(seed), "--out", tmp])
         shutil.rmtree(d, ignore_errors=True)
         os.replace(tmp, d)
-    out = os.path.join(a.cache, "recognized", f"{key}-{preset}", str(seed))
+    reco_scene, tag = recognition_scene(a, scene)
+    out = os.path.join(a.cache, "recognized", f"{key}-{preset}{tag}", str(seed))
     cmd = [a.binpick, "recognize", "--depth", os.path.join(d, "depth.png"), "--camera", os.path.join(d, "camera.json")]
     for m in models:
         cmd += ["--model", m]
-    cmd += ["--gt", os.path.join(d, "scene_gt.json"), "--scene", scene, "--out", out]
+    cmd += ["--gt", os.path.join(d, "scene_gt.json"), "--scene", reco_scene, "--out", out]
     res = run(cmd)
     ms = float("nan")
     for line in res.stdout.splitlines():
@@ -148,7 +164,18 @@ def main():
     ap.add_argument("--jobs", type=int, default=1, help="frames in parallel")
     ap.add_argument("--markdown", action="store_true", help="print the table as Markdown (docs/RESULTS.md)")
     ap.add_argument("--verbose", action="store_true", help="one line per frame")
+    ap.add_argument("--recognition", metavar="YAML",
+                    help="a file holding a top-level `recognition:` block added to every scene recognize reads "
+                         "(scenes/README.md lists its keys); the frames are the same")
     a = ap.parse_args()
+    a.recognition_text = ""
+    if a.recognition:
+        try:
+            a.recognition_text = open(a.recognition).read()
+        except OSError as e:
+            sys.exit(f"parts.py: --recognition: {a.recognition}: {e.strerror}")
+        if not re.match(r"^recognition:\s*\n", a.recognition_text):
+            sys.exit(f"parts.py: --recognition: {a.recognition}: expected a file starting with 'recognition:'")
     a.binpick = os.path.abspath(a.binpick)
     a.cache = os.path.abspath(a.cache)
     a.project_models = os.path.abspath(a.project_models)
@@ -232,6 +259,8 @@ def main():
                       str(r["left"]), r["warned"]])
     print(head)
     print(f"binary {a.binpick}; command: {command}")
+    if a.recognition_text:
+        print("recognition keys added to every scene: " + " ".join(a.recognition_text.split()))
     print("ms/frame: median recognition time per frame as `binpick recognize` reports it (--jobs "
           f"{a.jobs}; the one-core benchmark is bench/recognition); left bin: objects that fell out of the bin while "
           "settling, over all frames of the row; warned: `binpick model` printed a recognizability warning.")
