@@ -33,6 +33,15 @@ int main(int argc, char** argv) {
     RecognitionWorkspace ws;
     std::vector<detail::StageTrace> trace;
     const RecognitionResult r = detail::recognize_traced(models, depth, cam.camera, params, ws, trace);
+    // The fine samples the scorer reads at a pose (those the part does not hide, with self-occlusion).
+    const detail::CompiledModel& c = models[0].compiled();
+    auto support = [&](const Pose& X_CO) {
+      const SurfaceSamples& samples =
+          c.fine_views.empty() ? c.fine
+                               : c.fine_views.seen_from(c.fine_views.nearest(ViewSamples::view_direction(X_CO, c.view_centre_O)));
+      return depth_support(samples, X_CO, depth, cam.camera.intrinsics, params.verification.inlier_tolerance,
+                           params.verification.see_through_margin);
+    };
     nlohmann::json gt;
     std::ifstream(dir / "scene_gt.json") >> gt;
     const Pose X_CW = cam.camera.X_WC.inverse();
@@ -56,14 +65,12 @@ int main(int argc, char** argv) {
         const auto it = best.find(t.stage);
         if (it == best.end()) continue;
         const auto& h = it->second.second;
-        const DepthSupport s = depth_support(models[0].compiled().fine, h.X_CO, depth, cam.camera.intrinsics,
-                                             params.verification.inlier_tolerance, params.verification.see_through_margin);
+        const DepthSupport s = support(h.X_CO);
         std::printf(" | %s %.3f%s%s f%d m%d i%d t%d", t.stage, it->second.first, h.low ? " low" : "",
                     h.face_plane >= 0 ? " face" : "", s.facing, s.measured, s.inliers, s.through);
       }
       // The true pose's own support, for comparison.
-      const DepthSupport s = depth_support(models[0].compiled().fine, X_CO, depth, cam.camera.intrinsics,
-                                           params.verification.inlier_tolerance, params.verification.see_through_margin);
+      const DepthSupport s = support(X_CO);
       std::printf(" | TRUE f%d m%d i%d t%d\n", s.facing, s.measured, s.inliers, s.through);
     }
   } catch (const std::exception& e) {

@@ -204,7 +204,7 @@ void parse_verification(const Parser& p, const YAML::Node& n, VerifyParams& v) {
   p.check_keys(n, path,
                {"sample_spacing", "coarse_spacing", "inlier_tolerance", "see_through_margin", "max_see_through", "min_samples",
                 "min_inlier_fraction", "min_free_inlier_fraction", "min_inliers", "through_weight", "hidden_weight",
-                "max_possible_see_through", "claim_cell_px", "rival_overlap"});
+                "max_possible_see_through", "claim_cell_px", "rival_overlap", "self_occlusion", "view_directions"});
   v.sample_spacing = p.number(n, path, "sample_spacing", v.sample_spacing, 5e-4, 0.05);
   v.coarse_spacing = p.number(n, path, "coarse_spacing", v.coarse_spacing, 5e-4, 0.1);
   v.inlier_tolerance = p.number(n, path, "inlier_tolerance", v.inlier_tolerance, 1e-5, 0.1);
@@ -219,6 +219,8 @@ void parse_verification(const Parser& p, const YAML::Node& n, VerifyParams& v) {
   v.max_possible_see_through = p.number(n, path, "max_possible_see_through", v.max_possible_see_through, 0.0, 1.0);
   v.claim_cell_px = p.integer(n, path, "claim_cell_px", v.claim_cell_px, 1, 64);
   v.rival_overlap = p.number(n, path, "rival_overlap", v.rival_overlap, 0.0, 1.0);
+  v.self_occlusion = p.boolean(n, path, "self_occlusion", v.self_occlusion);
+  v.view_directions = p.integer(n, path, "view_directions", v.view_directions, 6, 4096);
 }
 
 void parse_low_peaks(const Parser& p, const YAML::Node& n, LowPeakParams& l) {
@@ -260,30 +262,32 @@ void parse_pose_search(const Parser& p, const YAML::Node& n, PoseSearchParams& s
   s.min_near_symmetry = p.number(n, path, "min_near_symmetry", s.min_near_symmetry, 0.0, 1.0);
 }
 
+void parse_point_pairs(const Parser& p, const YAML::Node& n, PointPairParams& q) {
+  const std::string path = "recognition.point_pairs";
+  p.check_keys(n, path,
+               {"enabled", "sampling", "angle_bins", "reference_step", "min_votes", "high_threshold", "low_threshold",
+                "cluster_fraction", "icp_iterations"});
+  q.enabled = p.boolean(n, path, "enabled", q.enabled);
+  q.sampling = p.number(n, path, "sampling", q.sampling, 0.01, 0.5);
+  q.angle_bins = p.integer(n, path, "angle_bins", q.angle_bins, 4, 64);
+  q.reference_step = p.integer(n, path, "reference_step", q.reference_step, 1, 1000);
+  q.min_votes = p.integer(n, path, "min_votes", q.min_votes, 1, 65535);
+  q.high_threshold = p.integer(n, path, "high_threshold", q.high_threshold, 1, 100000);
+  q.low_threshold = p.integer(n, path, "low_threshold", q.low_threshold, 1, 100000);
+  if (q.low_threshold > q.high_threshold)
+    p.fail(n["low_threshold"], path + ".low_threshold",
+           "must not exceed high_threshold (" + std::to_string(q.high_threshold) + ")");
+  q.cluster_fraction = p.number(n, path, "cluster_fraction", q.cluster_fraction, 0.01, 1.0);
+  q.icp_iterations = p.integer(n, path, "icp_iterations", q.icp_iterations, 0, 100);
+}
+
 void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& r) {
   const std::string path = "recognition";
-  p.check_keys(n, path,
-               {"normal_radius_px",
-                "plane_angle_tol",
-                "plane_distance_tol",
-                "min_region_pixels",
-                "min_plane_area",
-                "cylinders",
-                "pair_angle_tol",
-                "size_tolerance",
-                "max_pair_distance",
-                "hough_bin",
-                "high_threshold",
-                "low_threshold",
-                "cluster_radius",
-                "possible_interval",
-                "conflict_tolerance",
-                "refine",
-                "verify",
-                "verification",
-                "low_peaks",
-                "single_face",
-                "search"});
+  p.check_keys(n, path, {"normal_radius_px", "plane_angle_tol", "plane_distance_tol", "min_region_pixels", "min_plane_area",
+                         "cylinders",        "pair_angle_tol",  "size_tolerance",     "max_pair_distance", "hough_bin",
+                         "high_threshold",   "low_threshold",   "cluster_radius",     "possible_interval", "conflict_tolerance",
+                         "refine",           "verify",          "verification",       "low_peaks",         "single_face",
+                         "search",           "point_pairs"});
   r.normal_radius_px = p.number(n, path, "normal_radius_px", r.normal_radius_px, 1, 20);
   r.plane_angle_tol = p.number(n, path, "plane_angle_tol", r.plane_angle_tol, 1e-3, 1.0);
   r.plane_distance_tol = p.number(n, path, "plane_distance_tol", r.plane_distance_tol, 1e-5, 0.1);
@@ -308,6 +312,7 @@ void parse_recognition(const Parser& p, const YAML::Node& n, RecognitionParams& 
   if (n["low_peaks"].IsDefined()) parse_low_peaks(p, n["low_peaks"], r.low_peaks);
   if (n["single_face"].IsDefined()) parse_single_face(p, n["single_face"], r.single_face);
   if (n["search"].IsDefined()) parse_pose_search(p, n["search"], r.search);
+  if (n["point_pairs"].IsDefined()) parse_point_pairs(p, n["point_pairs"], r.point_pairs);
 }
 
 void parse_planning(const Parser& p, const YAML::Node& n, PlanningParams& pl) {

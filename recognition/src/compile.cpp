@@ -2,6 +2,7 @@
 #include "binpick/core/error.hpp"
 #include "stages.hpp"
 
+#include <algorithm>
 #include <memory>
 #include <utility>
 
@@ -17,6 +18,7 @@ RecognitionModel compile(const ObjectModel& model, const RecognitionParams& para
   data->object = model;
   data->verify_params = params.verification;
   data->search_params = params.search;
+  data->point_pairs_params = params.point_pairs;
   if (params.verify) {
     const VerifyParams& v = params.verification;
     const PoseSearchParams& s = params.search;
@@ -27,6 +29,18 @@ RecognitionModel compile(const ObjectModel& model, const RecognitionParams& para
     data->coarse = sample_surface(model, v.coarse_spacing);
     data->flips =
         near_symmetries(model, data->fine, sample_surface(model, s.reference_spacing), s.symmetry_tolerance, s.min_near_symmetry);
+    if (v.self_occlusion) {
+      // A z-buffer a few hundred cells a side, 0.3-2 mm per cell, is far finer than the samples.
+      const double size = model.diameter > 0.0 ? model.diameter : 2.0 * model.boundary_box.half_extents.norm();
+      const double cell = std::clamp(size / 256.0, 3e-4, 2e-3);
+      data->view_centre_O = model.boundary_box.X_AB.translation();
+      data->fine_views = ViewSamples(model.mesh, data->fine, v.view_directions, cell, 5e-4);
+      data->coarse_views = ViewSamples(model.mesh, data->coarse, v.view_directions, cell, 5e-4);
+    }
+  }
+  if (params.point_pairs.enabled) {
+    const double size = model.diameter > 0.0 ? model.diameter : 2.0 * model.boundary_box.half_extents.norm();
+    data->point_pairs = make_point_pair_model(model, params.point_pairs.sampling * size, params.point_pairs.angle_bins);
   }
   RecognitionModel out;
   out.data_ = std::move(data);

@@ -58,8 +58,8 @@ Pose refine_to_depth(const SurfaceSamples& samples, const Pose& X_CO, const Dept
     const Eigen::Matrix<double, 6, 1> x = H.ldlt().solve(g);
     if (!x.allFinite()) break;
     const Eigen::Vector3d w = x.head<3>();
-    const Eigen::Matrix3d dR = w.norm() > 1e-12 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix()
-                                                : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d dR =
+        w.norm() > 1e-12 ? Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
     X.linear() = dR * R;
     X.translation() = t + x.tail<3>();
     if (x.norm() < 1e-6) break;

@@ -21,11 +21,30 @@ DepthScorer::DepthScorer(const std::vector<RecognitionModel>& models, const Dept
                          const VerifyParams& params, WorkspaceData& workspace)
     : models_(models), depth_(depth), intrinsics_(intrinsics), params_(params), ws_(workspace) {}
 
+namespace {
+
+const SurfaceSamples& seen(const ViewSamples& views, const SurfaceSamples& all, const Eigen::Vector3d& centre_O,
+                           const Pose& X_CO) {
+  return views.empty() ? all : views.seen_from(views.nearest(ViewSamples::view_direction(X_CO, centre_O)));
+}
+
+}  // namespace
+
+const SurfaceSamples& DepthScorer::fine_samples(const Hypothesis& h) const {
+  const detail::CompiledModel& c = models_[h.model].compiled();
+  return seen(c.fine_views, c.fine, c.view_centre_O, h.X_CO);
+}
+
+const SurfaceSamples& DepthScorer::coarse_samples(const Hypothesis& h) const {
+  const detail::CompiledModel& c = models_[h.model].compiled();
+  return seen(c.coarse_views, c.coarse, c.view_centre_O, h.X_CO);
+}
+
 const DepthSupport& DepthScorer::fine(const Hypothesis& h) {
   const PoseKey key(h.model, h.X_CO);
   if (const auto it = ws_.fine_memo.find(key); it != ws_.fine_memo.end()) return it->second;
   return ws_.fine_memo
-      .emplace(key, depth_support(models_[h.model].compiled().fine, h.X_CO, depth_, intrinsics_, params_.inlier_tolerance,
+      .emplace(key, depth_support(fine_samples(h), h.X_CO, depth_, intrinsics_, params_.inlier_tolerance,
                                   params_.see_through_margin, true))
       .first->second;
 }
@@ -34,7 +53,7 @@ const DepthSupport& DepthScorer::coarse(const Hypothesis& h) {
   const PoseKey key(h.model, h.X_CO);
   if (const auto it = ws_.coarse_memo.find(key); it != ws_.coarse_memo.end()) return it->second;
   return ws_.coarse_memo
-      .emplace(key, depth_support(models_[h.model].compiled().coarse, h.X_CO, depth_, intrinsics_, params_.inlier_tolerance,
+      .emplace(key, depth_support(coarse_samples(h), h.X_CO, depth_, intrinsics_, params_.inlier_tolerance,
                                   params_.see_through_margin))
       .first->second;
 }
@@ -43,8 +62,8 @@ DepthSupport DepthScorer::search(const SurfaceSamples& samples, const Pose& X_CO
   return depth_support(samples, X_CO, depth_, intrinsics_, params_.inlier_tolerance, params_.see_through_margin);
 }
 
-void DepthScorer::remember_coarse(const Hypothesis& h, const DepthSupport& s) {
-  ws_.coarse_memo.emplace(PoseKey(h.model, h.X_CO), s);
+void DepthScorer::remember_coarse(const Hypothesis& h, const DepthSupport& s, const SurfaceSamples& base) {
+  if (&coarse_samples(h) == &base) ws_.coarse_memo.emplace(PoseKey(h.model, h.X_CO), s);
 }
 
 bool DepthScorer::clearly_wrong(const DepthSupport& s) const {

@@ -4,6 +4,8 @@
 #include "binpick/core/error.hpp"
 #include "pairs.hpp"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <limits>
 #include <numeric>
@@ -69,12 +71,28 @@ bool in_box(const OrientedBox& box, const Eigen::Vector3d& p, double tol) {
 
 double mssd(const ObjectModel& model, const Pose& X_est, const Pose& X_gt) {
   const auto pts = model_points(model);
-  const std::vector<Eigen::Matrix3d> identity{Eigen::Matrix3d::Identity()};
-  const auto& syms = model.symmetries.empty() ? identity : model.symmetries;
+  std::vector<Eigen::Matrix3d> syms = model.symmetries;
+  if (syms.empty()) syms.push_back(Eigen::Matrix3d::Identity());
+  // A continuous symmetry: the discrete ones composed with turns about the axis in 1-degree steps
+  // (at most half a degree off the best turn: 0.4 % of the radius, far below the 10 % threshold).
+  const Eigen::Vector3d& axis = model.continuous_symmetry_axis_O;
+  if (axis.norm() > 1e-9) {
+    const std::vector<Eigen::Matrix3d> discrete = syms;
+    syms.clear();
+    for (int k = 0; k < 360; ++k) {
+      const Eigen::Matrix3d T = Eigen::AngleAxisd(k * M_PI / 180.0, axis.normalized()).toRotationMatrix();
+      for (const auto& S : discrete) syms.push_back(T * S);
+    }
+  }
+  // Symmetries turn the model about its symmetry centre.
+  const Eigen::Vector3d& c = model.symmetry_center_O;
   double best = std::numeric_limits<double>::infinity();
   for (const auto& S : syms) {
     double worst = 0.0;
-    for (const auto& x : pts) worst = std::max(worst, (X_est * x - X_gt * Eigen::Vector3d(S * x)).norm());
+    for (const auto& x : pts) {
+      worst = std::max(worst, (X_est * x - X_gt * Eigen::Vector3d(S * (x - c) + c)).norm());
+      if (worst >= best) break;
+    }
     best = std::min(best, worst);
   }
   return best;

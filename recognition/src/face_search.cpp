@@ -21,7 +21,8 @@ Pose turn_face(const Pose& X0, const ScenePlane& sp, double a) {
 
 // A search's scores equal those of all coarse samples: the pose it ends at is remembered as such,
 // and the final gate on the coarse samples looks it up.
-double find_face_turn(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double untouched) {
+double find_face_turn(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, const SurfaceSamples& base,
+                      double untouched) {
   const FacePoseParams& p = f.params.single_face;
   DepthScorer& scorer = *f.scorer;
   DepthSupport best_s;
@@ -37,11 +38,12 @@ double find_face_turn(Frame& f, Hypothesis& h, const ScenePlane& sp, const Surfa
   }
   if (best_a == 0.0) return best;
   h.X_CO = turn_face(h.X_CO, sp, best_a);
-  scorer.remember_coarse(h, best_s);
+  scorer.remember_coarse(h, best_s, base);
   return best;
 }
 
-double settle_face(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double start) {
+double settle_face(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, const SurfaceSamples& base,
+                   double start) {
   const FacePoseParams& p = f.params.single_face;
   DepthScorer& scorer = *f.scorer;
   DepthSupport best_s;
@@ -85,7 +87,7 @@ double settle_face(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceS
   }
   h.X_CO = X1;
   h.X_CO.translation() += best_d;
-  if (moved) scorer.remember_coarse(h, best_s);
+  if (moved) scorer.remember_coarse(h, best_s, base);
   return scorer.twin_score(scorer.fine(h));
 }
 

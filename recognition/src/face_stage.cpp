@@ -60,17 +60,19 @@ std::pair<Hypothesis, bool> best_turn(Frame& f, int m, int pi, std::vector<std::
   // The searches turn a pose by at most max_turn and then two halvings of the step, and shift it by
   // two steps on each of two axes.
   std::vector<SurfaceSamples> search(n_turns);
+  std::vector<const SurfaceSamples*> base(n_turns);
   std::vector<Pose> untouched(n_turns);
   for (std::size_t k = 0; k < n_turns; ++k) {
     untouched[k] = turns[k].second.X_CO;
-    search[k] = samples_for_search(f.compiled(m).coarse, turns[k].second.X_CO, sp.rect_center_C, p.max_turn + 0.75 * p.turn_step,
+    base[k] = &scorer.coarse_samples(turns[k].second);
+    search[k] = samples_for_search(*base[k], turns[k].second.X_CO, sp.rect_center_C, p.max_turn + 0.75 * p.turn_step,
                                    1.5 * p.shift * std::sqrt(2.0));
-    turned[k] = find_face_turn(f, turns[k].second, sp, search[k], turns[k].first);
+    turned[k] = find_face_turn(f, turns[k].second, sp, search[k], *base[k], turns[k].first);
   }
   const std::size_t lead = (n_turns == 2 && turned[1] > turned[0]) ? 1 : 0;
   for (std::size_t k = 0; k < n_turns; ++k) {
     Hypothesis& h = turns[k].second;
-    double score = k == lead ? settle_face(f, h, sp, search[k], turned[k]) : scorer.twin_score(scorer.fine(h));
+    double score = k == lead ? settle_face(f, h, sp, search[k], *base[k], turned[k]) : scorer.twin_score(scorer.fine(h));
     // A face seen whole with clean edges already gives the pose its rectangle fixes; the coarse
     // samples' turn and shift then only add their own noise (on the §7 layout 5 of 6 blocks posed
     // from one face scored better untouched, and the settled poses failed verification by seeing

@@ -51,7 +51,21 @@ CameraIntrinsics binned_intrinsics(const CameraIntrinsics& K) {
 
 }  // namespace
 
-SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params) {
+namespace {
+
+void keep(const detail::Cloud& cloud, int step, SceneFeatures& out) {
+  out.cloud_width = cloud.width;
+  out.cloud_height = cloud.height;
+  out.cloud_step = step;
+  const std::size_t n = static_cast<std::size_t>(cloud.width) * cloud.height;
+  out.cloud_points.assign(cloud.points.data(), cloud.points.data() + n);
+  out.cloud_normals.assign(cloud.normals.data(), cloud.normals.data() + n);
+}
+
+}  // namespace
+
+SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params,
+                               bool keep_cloud) {
   detail::validate_depth_for_features(depth, intrinsics);
   require_input(std::isfinite(params.normal_radius_px) && params.normal_radius_px >= 1.0 && params.normal_radius_px <= 64.0,
                 "recognition.normal_radius_px must be in [1, 64], got " + std::to_string(params.normal_radius_px));
@@ -80,6 +94,7 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
     out.planes = detail::extract_planes(cloud, intrinsics, params, half_window, out.region);
     out.cylinders = detail::extract_cylinders(cloud, intrinsics, params, out.planes, out.region);
     out.regions_ms = ms_since(t1);
+    if (keep_cloud) keep(cloud, 1, out);
     return out;
   }
 
@@ -176,6 +191,7 @@ SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& 
   }
   detail::measure_planes(out.planes, out.region, intrinsics);
   out.regions_ms = ms_since(t1);
+  if (keep_cloud) keep(binned, 2, out);
   return out;
 }
 

@@ -18,7 +18,9 @@ Eigen::Vector3d place_on_line(Frame& f, const Hypothesis& h, const PositionClust
   if (hi - lo < p.line_step) return c.t_CO + best_s * c.free_direction_C;
   Pose probe = h.X_CO;
   probe.translation() = c.t_CO + best_s * c.free_direction_C;  // the search moves it by (hi - lo) / 2
-  const SurfaceSamples samples = samples_for_search(f.compiled(h.model).coarse, probe, Eigen::Vector3d::Zero(), 0.0,
+  Hypothesis at_start = h;
+  at_start.X_CO = probe;
+  const SurfaceSamples samples = samples_for_search(f.scorer->coarse_samples(at_start), probe, Eigen::Vector3d::Zero(), 0.0,
                                                     0.5 * (hi - lo) * c.free_direction_C.norm() + 1e-6);
   auto inliers_at = [&](double s_i) {
     probe.translation() = c.t_CO + s_i * c.free_direction_C;

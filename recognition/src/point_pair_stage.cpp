@@ -73,7 +73,8 @@ void point_pair_hypotheses(Frame& f, int m, std::vector<Hypothesis>& detected, s
   peak_params.high_threshold = p.high_threshold;
   peak_params.low_threshold = p.low_threshold;
   const std::vector<Peak> peaks = find_peaks(hough, votes, model, m, peak_params);
-  for (const auto& [k, ids] : hough.cells()) cells.push_back({m, hough.cell_center(hough.cell(k)), static_cast<int>(ids.size()), false});
+  for (const auto& [k, ids] : hough.cells())
+    cells.push_back({m, hough.cell_center(hough.cell(k)), static_cast<int>(ids.size()), false});
   const double radius = p.cluster_fraction * diameter_of(model);
   DepthRefineParams icp;
   icp.iterations = p.icp_iterations;

@@ -61,7 +61,8 @@ struct CosBins {
 bool coplanar(int a1, int a2, int a3, int bins) { return a3 == 0 && a1 == bins / 2 && a2 == bins / 2; }
 
 int alpha_bin(float alpha, int bins) {
-  const int b = static_cast<int>((alpha + static_cast<float>(M_PI)) * (static_cast<float>(bins) / (2.0f * static_cast<float>(M_PI))));
+  const int b =
+      static_cast<int>((alpha + static_cast<float>(M_PI)) * (static_cast<float>(bins) / (2.0f * static_cast<float>(M_PI))));
   return std::clamp(b, 0, bins - 1);
 }
 
@@ -156,7 +157,8 @@ ScenePoints sample_scene_points(const SceneFeatures& features, double step, doub
   if (W == 0 || H == 0) return s;
   std::vector<char> background(features.planes.size(), 0);
   for (std::size_t k = 0; k < features.planes.size(); ++k)
-    background[k] = features.planes[k].rect_half_u > 0.5 * background_extent && features.planes[k].rect_half_v > 0.5 * background_extent;
+    background[k] =
+        features.planes[k].rect_half_u > 0.5 * background_extent && features.planes[k].rect_half_v > 0.5 * background_extent;
   const auto valid = [&](std::size_t i) {
     const Eigen::Vector3f& p = features.cloud_points[i];
     const Eigen::Vector3f& n = features.cloud_normals[i];
@@ -190,7 +192,8 @@ std::vector<PointPairPose> vote_point_pairs(const PointPairModel& model, const S
   };
   std::vector<std::pair<std::int64_t, std::uint32_t>> cells(n);
   for (std::size_t i = 0; i < n; ++i)
-    cells[i] = {cell_key(cell_of(scene.p_C[i], 0), cell_of(scene.p_C[i], 1), cell_of(scene.p_C[i], 2)), static_cast<std::uint32_t>(i)};
+    cells[i] = {cell_key(cell_of(scene.p_C[i], 0), cell_of(scene.p_C[i], 1), cell_of(scene.p_C[i], 2)),
+                static_cast<std::uint32_t>(i)};
   std::sort(cells.begin(), cells.end());
   auto range_of = [&](std::int64_t key) {
     const auto lo = std::lower_bound(cells.begin(), cells.end(), std::make_pair(key, std::uint32_t{0}));
@@ -246,7 +249,8 @@ std::vector<PointPairPose> vote_point_pairs(const PointPairModel& model, const S
     const std::size_t m = best_at / static_cast<std::size_t>(NA);
     const double turn = static_cast<double>(best_at % static_cast<std::size_t>(NA)) * 2.0 * M_PI / NA;
     const Eigen::Matrix3d R_CO = R_gs.cast<double>().transpose() *
-                                 Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitX()).toRotationMatrix() * model.R_gO[m].cast<double>();
+                                 Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitX()).toRotationMatrix() *
+                                 model.R_gO[m].cast<double>();
     PointPairPose pose;
     pose.X_CO.linear() = R_CO;
     pose.X_CO.translation() = pr.cast<double>() - R_CO * model.p_O[m].cast<double>();

@@ -25,8 +25,8 @@ struct PointPairModel {
   int alpha_bins = 0;  ///< over [0, 2 pi) for the turn about the reference normal
   int distance_bins = 0;
   std::vector<Eigen::Vector3f> p_O, n_O;
-  std::vector<Eigen::Matrix3f> R_gO;  ///< per point: the rotation taking its normal to +x
-  std::vector<std::uint32_t> begin;   ///< per feature key, the first entry (size = keys + 1)
+  std::vector<Eigen::Matrix3f> R_gO;   ///< per point: the rotation taking its normal to +x
+  std::vector<std::uint32_t> begin;    ///< per feature key, the first entry (size = keys + 1)
   std::vector<std::uint32_t> entries;  ///< (point index << 8) | alpha bin of the pair's second point
   [[nodiscard]] bool empty() const { return p_O.empty(); }
 };

@@ -18,7 +18,8 @@ std::vector<Hypothesis> filter_possible(Frame& f, std::vector<Hypothesis> possib
   const RotationAngleBound same_turn(2.0 * f.params.hough_bin);  // rotations this close are one orientation
   std::vector<Hypothesis> kept_possible;
   for (auto& h : possible) {
-    if (overlap_fraction(h.features, explained) >= 1.0) continue;  // its patches belong to detections
+    // Its patches belong to detections (a point-pair pose that lies on no patch has none to compare).
+    if (!h.features.empty() && overlap_fraction(h.features, explained) >= 1.0) continue;
     if (f.use_depth()) {
       // A representative position the sensor sees through (floor or objects behind where it would
       // be) is not possible; an object with none left is dropped.

@@ -39,6 +39,10 @@ void validate(const RecognitionParams& p) {
                 "recognition.single_face.turn_step: expected > 0 rad, got " + std::to_string(p.single_face.turn_step));
   require_input(in(p.search.line_step, 1e-5, 10.0),
                 "recognition.search.line_step: expected > 0 m, got " + std::to_string(p.search.line_step));
+  require_input(p.point_pairs.reference_step >= 1 && p.point_pairs.low_threshold >= 1 &&
+                    p.point_pairs.low_threshold <= p.point_pairs.high_threshold && in(p.point_pairs.cluster_fraction, 1e-3, 10.0),
+                "recognition.point_pairs: expected reference_step >= 1, 1 <= low_threshold <= high_threshold, "
+                "cluster_fraction > 0");
   require_input(p.verification.claim_cell_px >= 1,
                 "recognition.verification.claim_cell_px: expected >= 1, got " + std::to_string(p.verification.claim_cell_px));
 }
@@ -49,8 +53,11 @@ void check_compiled(const RecognitionModel& m, const RecognitionParams& p) {
   const VerifyParams &a = c.verify_params, &b = p.verification;
   const PoseSearchParams &sa = c.search_params, &sb = p.search;
   require_input(c.verification && a.sample_spacing == b.sample_spacing && a.coarse_spacing == b.coarse_spacing &&
-                    sa.reference_spacing == sb.reference_spacing && sa.symmetry_tolerance == sb.symmetry_tolerance &&
-                    sa.min_near_symmetry == sb.min_near_symmetry,
+                    a.self_occlusion == b.self_occlusion && a.view_directions == b.view_directions &&
+                    c.point_pairs_params.enabled == p.point_pairs.enabled &&
+                    c.point_pairs_params.sampling == p.point_pairs.sampling &&
+                    c.point_pairs_params.angle_bins == p.point_pairs.angle_bins && sa.reference_spacing == sb.reference_spacing &&
+                    sa.symmetry_tolerance == sb.symmetry_tolerance && sa.min_near_symmetry == sb.min_near_symmetry,
                 "recognition: model '" + c.object.name +
                     "' was compiled with other verification parameters than the frame's (compile it with the same "
                     "recognition parameters)");
@@ -116,13 +123,15 @@ RecognitionResult run_stages(const std::vector<RecognitionModel>& models, const 
   std::vector<Hypothesis> detected, possible;
   for (std::size_t mi = 0; mi < models.size(); ++mi) {
     const ObjectModel& model = models[mi].object();
-    if (usable_feature_count(model) < 2) {
+    const bool pairs = usable_feature_count(model) >= 2;
+    if (!pairs && models[mi].compiled().point_pairs.empty()) {
       spdlog::warn("recognition: model '{}' has {} usable features (need 2); skipped", model.name, usable_feature_count(model));
       ++st.models_skipped;
       continue;
     }
-    pair_hypotheses(f, static_cast<int>(mi), detected, possible, result.hough);
+    if (pairs) pair_hypotheses(f, static_cast<int>(mi), detected, possible, result.hough);
     if (use_depth && params.single_face.enabled) face_hypotheses(f, static_cast<int>(mi), detected);
+    if (use_depth) point_pair_hypotheses(f, static_cast<int>(mi), detected, possible, result.hough);
   }
   f.record("candidates", detected);
   auto t0 = SteadyClock::now();
@@ -175,7 +184,9 @@ RecognitionResult recognize_image(const std::vector<RecognitionModel>& models, c
                     std::to_string(camera.intrinsics.height) + " (the camera's size), got " + std::to_string(depth.width) + "x" +
                     std::to_string(depth.height));
   const auto t0 = SteadyClock::now();
-  SceneFeatures features = extract_features(depth, camera.intrinsics, params);
+  const bool point_pairs = std::any_of(models.begin(), models.end(),
+                                       [](const RecognitionModel& m) { return !m.empty() && !m.compiled().point_pairs.empty(); });
+  SceneFeatures features = extract_features(depth, camera.intrinsics, params, point_pairs && params.verify);
   const double features_ms = ms_since(t0);
   RecognitionResult result = run_stages(models, features, camera, params, workspace, &depth, trace);
   result.features = std::move(features);  // a per-pixel map: a copy would cost a frame's page faults

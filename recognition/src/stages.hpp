@@ -12,8 +12,10 @@
 #include "binpick/recognition/recognize.hpp"
 #include "flips.hpp"
 #include "pairs.hpp"
+#include "point_pairs.hpp"
 #include "positions.hpp"
 #include "verify.hpp"
+#include "visibility.hpp"
 
 #include <Eigen/Core>
 
@@ -32,9 +34,14 @@ struct CompiledModel {
   bool verification = false;  ///< fine, coarse and flips computed (params.verify)
   SurfaceSamples fine;        ///< verify and rank
   SurfaceSamples coarse;      ///< place along lines, search, gate
+  /// With verification.self_occlusion: fine and coarse per view direction, self-hidden ones left out.
+  ViewSamples fine_views, coarse_views;
+  PointPairModel point_pairs;                               ///< the point-pair table, when params.point_pairs.enabled
+  Eigen::Vector3d view_centre_O = Eigen::Vector3d::Zero();  ///< the point view directions are taken from
   std::vector<NearSymmetry> flips;
   VerifyParams verify_params;
   PoseSearchParams search_params;
+  PointPairParams point_pairs_params;
 };
 
 /// A model and the exact bits of a pose: equal keys give equal depth_support, so repeated
@@ -83,14 +90,18 @@ class DepthScorer {
  public:
   DepthScorer(const std::vector<RecognitionModel>& models, const DepthImage& depth, const CameraIntrinsics& intrinsics,
               const VerifyParams& params, WorkspaceData& workspace);
-  /// All fine samples, with the confirmed pixels (verification and the rivalry read them).
+  /// The fine samples the camera can see at h's pose (all of them without self-occlusion), and their
+  /// support with the confirmed pixels (verification and the rivalry read them).
+  [[nodiscard]] const SurfaceSamples& fine_samples(const Hypothesis& h) const;
   const DepthSupport& fine(const Hypothesis& h);
-  /// All coarse samples.
+  /// Likewise the coarse samples.
+  [[nodiscard]] const SurfaceSamples& coarse_samples(const Hypothesis& h) const;
   const DepthSupport& coarse(const Hypothesis& h);
-  /// A subset of the coarse samples (samples_for_search), not memoized.
+  /// A subset of some coarse samples (samples_for_search), not memoized.
   [[nodiscard]] DepthSupport search(const SurfaceSamples& samples, const Pose& X_CO) const;
-  /// A search's score is that of all coarse samples (samples_for_search): kept for coarse().
-  void remember_coarse(const Hypothesis& h, const DepthSupport& s);
+  /// A search's score over a subset of `base` is that of all of `base` (samples_for_search): kept as
+  /// h's coarse score when `base` is what coarse() reads at h's pose.
+  void remember_coarse(const Hypothesis& h, const DepthSupport& s, const SurfaceSamples& base);
   /// Clearly contradicted: dropped before refinement and fine verification.
   [[nodiscard]] bool clearly_wrong(const DepthSupport& s) const;
   /// Confirmed samples minus weighted contradictions.
@@ -168,6 +179,13 @@ void pair_hypotheses(Frame& f, int m, std::vector<Hypothesis>& detected, std::ve
 /// Where along a cluster's free line the image confirms most surface (coarse to fine).
 Eigen::Vector3d place_on_line(Frame& f, const Hypothesis& h, const PositionCluster& c);
 
+// point_pair_stage.cpp
+/// Point-pair votes of model m -> Hough space -> peaks -> position clusters, refined onto the image:
+/// candidate detections (high peaks, and low ones of at least low_peaks.min_votes) and possible
+/// objects (low peaks). With the image only.
+void point_pair_hypotheses(Frame& f, int m, std::vector<Hypothesis>& detected, std::vector<Hypothesis>& possible,
+                           std::vector<HoughCell>& cells);
+
 // face_stage.cpp
 /// Poses from single whole scene planes of model m's large faces (with the image only).
 void face_hypotheses(Frame& f, int m, std::vector<Hypothesis>& detected);
@@ -175,9 +193,12 @@ void face_hypotheses(Frame& f, int m, std::vector<Hypothesis>& detected);
 /// X0 turned by `a` rad about the plane's normal through its rectangle centre.
 Pose turn_face(const Pose& X0, const ScenePlane& sp, double a);
 /// Turns h about the face normal to the best coarse score; returns it (`untouched` = h's as it comes).
-double find_face_turn(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double untouched);
+/// `samples` = samples_for_search() of `base`, the coarse samples seen at h's pose as it comes.
+double find_face_turn(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, const SurfaceSamples& base,
+                      double untouched);
 /// Settles h's turn and shift on the coarse samples; returns the fine score (`start` = h's coarse one).
-double settle_face(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, double start);
+double settle_face(Frame& f, Hypothesis& h, const ScenePlane& sp, const SurfaceSamples& samples, const SurfaceSamples& base,
+                   double start);
 
 // refine_stage.cpp
 /// Explains every hypothesis and refines it onto the patches (params.refine), keeping the refined

@@ -47,7 +47,8 @@ TEST(PointPairs, TableHoldsEveryOrderedPairWithinReachExceptThoseOnOneFace) {
   for (std::size_t r = 0; r < m.p_O.size(); ++r)
     for (std::size_t i = 0; i < m.p_O.size(); ++i)
       // On a box, two points with one normal lie on one face: those pairs are left out.
-      if (i != r && (m.p_O[i] - m.p_O[r]).norm() <= static_cast<float>(m.max_distance) && m.n_O[i].dot(m.n_O[r]) < 0.99f) ++within;
+      if (i != r && (m.p_O[i] - m.p_O[r]).norm() <= static_cast<float>(m.max_distance) && m.n_O[i].dot(m.n_O[r]) < 0.99f)
+        ++within;
   EXPECT_EQ(m.entries.size(), within);
   EXPECT_EQ(m.begin.back(), within);
   for (std::size_t r = 0; r < m.p_O.size(); ++r) EXPECT_NEAR(m.n_O[r].norm(), 1.0f, 1e-5f);
@@ -66,7 +67,8 @@ TEST(PointPairs, TheModelsOwnPointsVoteItsPose) {
   ASSERT_GT(poses.size(), 5u);
   int right = 0;
   for (const auto& p : poses)
-    if (rotation_angle(p.X_CO.linear(), X_CO.linear()) < 0.25 && (p.X_CO.translation() - X_CO.translation()).norm() < 0.01) ++right;
+    if (rotation_angle(p.X_CO.linear(), X_CO.linear()) < 0.25 && (p.X_CO.translation() - X_CO.translation()).norm() < 0.01)
+      ++right;
   // Every reference lies on the model, so most of them find the pose within a bin.
   EXPECT_GT(right, static_cast<int>(poses.size()) / 2) << right << " of " << poses.size();
 }
@@ -89,7 +91,8 @@ TEST(ViewSamples, APartHidesItsOwnInnerCorner) {
   // A convex box hides nothing it faces.
   const ObjectModel box = testing::make_box_model(Eigen::Vector3d(0.03, 0.02, 0.01), false);
   const SurfaceSamples box_samples = sample_surface(box, 0.002);
-  const std::vector<char> box_seen = seen_along(box.mesh, box_samples, Eigen::Vector3d(0.2, 0.3, 1.0).normalized(), 0.0005, 0.0005);
+  const std::vector<char> box_seen =
+      seen_along(box.mesh, box_samples, Eigen::Vector3d(0.2, 0.3, 1.0).normalized(), 0.0005, 0.0005);
   for (std::size_t i = 0; i < box_samples.p_O.size(); ++i)
     if (box_samples.n_O[i].dot(Eigen::Vector3d(0.2, 0.3, 1.0).normalized()) > 0.0) EXPECT_TRUE(box_seen[i]);
 }

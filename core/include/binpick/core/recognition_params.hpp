@@ -25,6 +25,10 @@ struct VerifyParams {
   double max_possible_see_through = 0.5;  ///< possible objects: representatives contradicted beyond this go
   int claim_cell_px = 5;                  ///< px: cells of the claim grid (about the sample spacing in the image)
   double rival_overlap = 0.5;             ///< shared cells (of the smaller pose's) that make two poses rivals
+  /// Count only the samples the part itself does not hide from the camera (a part with cavities,
+  /// pins or ribs hides much of its own camera-facing surface); per view direction, computed once.
+  bool self_occlusion = false;
+  int view_directions = 128;  ///< directions over the sphere the self-occlusion is computed for
 };
 
 /// Low Hough peaks tried as detections (beyond the paper: an object showing only a cylinder and
@@ -64,6 +68,21 @@ struct PoseSearchParams {
   double min_near_symmetry = 0.6;      ///< fraction of the surface a half turn must keep to be a near-symmetry
 };
 
+/// Point-pair votes (Drost et al. 2010) for parts that pairs of planes and cylinders cannot pose:
+/// pairs of oriented surface points fix the whole pose; each scene reference point's best pose is a
+/// dot vote in the orientation Hough space, its position attached. Scene key `recognition.point_pairs`.
+struct PointPairParams {
+  bool enabled = false;
+  double sampling = 0.05;         ///< point spacing, relative to the model's diameter (Drost's 0.05)
+  int angle_bins = 15;            ///< over [0, pi] for the pair feature's angles (12 degrees)
+  int reference_step = 5;         ///< every k-th scene point is a reference point
+  int min_votes = 10;             ///< table entries that must agree on a reference point's pose
+  int high_threshold = 5;         ///< reference points agreeing on an orientation: a detected object ...
+  int low_threshold = 2;          ///< ... or a possible one
+  double cluster_fraction = 0.1;  ///< positions within this fraction of the diameter are one object
+  int icp_iterations = 10;        ///< refinement of each pose against the range image (0 = none)
+};
+
 struct RecognitionParams {
   // features
   double normal_radius_px = 3;        ///< half window for normal estimation
@@ -91,6 +110,7 @@ struct RecognitionParams {
   LowPeakParams low_peaks;
   FacePoseParams single_face;
   PoseSearchParams search;
+  PointPairParams point_pairs;
 };
 
 }  // namespace binpick

@@ -47,6 +47,11 @@ struct SceneFeatures {
   std::vector<int> region;
   int width = 0;
   int height = 0;
+  /// The cloud the regions were segmented on (2×2-binned for full-size images: cloud_step 2), in
+  /// the camera frame, with its normals (towards the camera; NaN where unknown). Kept only when
+  /// extract_features() is asked to (the point-pair votes read it).
+  int cloud_width = 0, cloud_height = 0, cloud_step = 1;
+  std::vector<Eigen::Vector3f> cloud_points, cloud_normals;
   double normals_ms = 0.0;  ///< time spent on normals
   double regions_ms = 0.0;  ///< time spent on segmentation and fitting
 };
@@ -55,7 +60,9 @@ struct SceneFeatures {
 /// least 128×96 pixels are segmented on 2×2 cells (normals from full-resolution pixels); `region`,
 /// pixel counts, areas, covering rectangles and RMS are still given for full-resolution pixels.
 /// Throws InputError when the image size does not match the intrinsics.
-SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params);
+/// `keep_cloud` keeps the segmented cloud and its normals in the result.
+SceneFeatures extract_features(const DepthImage& depth, const CameraIntrinsics& intrinsics, const RecognitionParams& params,
+                               bool keep_cloud = false);
 
 /// Per-pixel unit normals in C pointing towards the camera (NaN where unknown).
 std::vector<Eigen::Vector3f> estimate_normals(const DepthImage& depth, const CameraIntrinsics& intrinsics, int half_window);

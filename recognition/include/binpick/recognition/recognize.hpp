@@ -40,8 +40,9 @@ struct RecognitionStats {
   int face_poses = 0;                 ///< scene plane and model face pairs posed from the face alone (beyond the paper)
   int faces_held = 0;                 ///< scene planes not posed alone: they lie on a verified face pose's other faces
   int models_skipped = 0;             ///< models with fewer than two usable features
+  long long point_pair_votes = 0;     ///< reference points whose point pairs agreed on a pose (dot votes)
   double features_ms = 0.0, voting_ms = 0.0, peaks_ms = 0.0, positions_ms = 0.0, possible_ms = 0.0, refine_ms = 0.0,
-         total_ms = 0.0;
+         point_pairs_ms = 0.0, total_ms = 0.0;
 };
 
 /// One occupied Hough cell, for plots (Fig. 6 analogue): rotation-vector coordinates of the
