@@ -204,7 +204,8 @@ void parse_verification(const Parser& p, const YAML::Node& n, VerifyParams& v) {
   p.check_keys(n, path,
                {"sample_spacing", "coarse_spacing", "inlier_tolerance", "see_through_margin", "max_see_through", "min_samples",
                 "min_inlier_fraction", "min_free_inlier_fraction", "min_inliers", "through_weight", "hidden_weight",
-                "max_possible_see_through", "claim_cell_px", "rival_overlap", "self_occlusion", "view_directions"});
+                "max_possible_see_through", "claim_cell_px", "rival_overlap", "self_occlusion", "view_directions",
+                "max_outline_continuation", "min_outline_cells"});
   v.sample_spacing = p.number(n, path, "sample_spacing", v.sample_spacing, 5e-4, 0.05);
   v.coarse_spacing = p.number(n, path, "coarse_spacing", v.coarse_spacing, 5e-4, 0.1);
   v.inlier_tolerance = p.number(n, path, "inlier_tolerance", v.inlier_tolerance, 1e-5, 0.1);
@@ -221,6 +222,8 @@ void parse_verification(const Parser& p, const YAML::Node& n, VerifyParams& v) {
   v.rival_overlap = p.number(n, path, "rival_overlap", v.rival_overlap, 0.0, 1.0);
   v.self_occlusion = p.boolean(n, path, "self_occlusion", v.self_occlusion);
   v.view_directions = p.integer(n, path, "view_directions", v.view_directions, 6, 4096);
+  v.max_outline_continuation = p.number(n, path, "max_outline_continuation", v.max_outline_continuation, 0.0, 1.0);
+  v.min_outline_cells = p.integer(n, path, "min_outline_cells", v.min_outline_cells, 1, 100000);
 }
 
 void parse_low_peaks(const Parser& p, const YAML::Node& n, LowPeakParams& l) {

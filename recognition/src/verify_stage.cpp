@@ -1,5 +1,6 @@
 // Verification (beyond the paper): a hypothesis whose model surface the sensor sees through, or of
 // whose facing surface the image confirms too little, is no object.
+#include "outline.hpp"
 #include "stages.hpp"
 
 #include <utility>
@@ -34,6 +35,15 @@ void nudge_face_pose(Frame& f, Hypothesis& h, DepthSupport& s) {
   }
 }
 
+// A pose inside a larger surface of something else: that surface carries on past its outline.
+bool runs_on(Frame& f, const Hypothesis& h) {
+  const VerifyParams& v = f.params.verification;
+  if (v.max_outline_continuation >= 1.0) return false;
+  const OutlineSupport o =
+      outline_support(f.scorer->fine_samples(h), h.X_CO, *f.depth, f.camera.intrinsics, v.inlier_tolerance, v.claim_cell_px);
+  return o.tested >= v.min_outline_cells && o.continued_fraction() > v.max_outline_continuation;
+}
+
 }  // namespace
 
 void verify_hypotheses(Frame& f, std::vector<Hypothesis>& detected) {
@@ -56,7 +66,8 @@ void verify_hypotheses(Frame& f, std::vector<Hypothesis>& detected) {
                             : s.inliers < min_inliers * s.facing;
     // Fewer confirmed samples than any detection must hold free (suppression) is no object either: a
     // pose wholly outside the image, facing none, passes the fractions above with 0 of 0.
-    if ((s.measured >= v.min_samples && s.through_fraction() > max_through) || weak || s.inliers < v.min_inliers) {
+    if ((s.measured >= v.min_samples && s.through_fraction() > max_through) || weak || s.inliers < v.min_inliers ||
+        runs_on(f, h)) {
       ++f.stats.rejected_by_verify;
       continue;
     }

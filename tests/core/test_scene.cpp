@@ -95,7 +95,8 @@ INSTANTIATE_TEST_SUITE_P(
                  ":5: key 'recognition.verification.inlier_tol': unknown key (expected one of: sample_spacing, coarse_spacing, "
                  "inlier_tolerance, see_through_margin, max_see_through, min_samples, min_inlier_fraction, "
                  "min_free_inlier_fraction, min_inliers, through_weight, hidden_weight, max_possible_see_through, "
-                 "claim_cell_px, rival_overlap, self_occlusion, view_directions)"},
+                 "claim_cell_px, rival_overlap, self_occlusion, view_directions, max_outline_continuation, "
+                 "min_outline_cells)"},
         BadScene{"face_fill_range.yaml", ":5: key 'recognition.single_face.min_fill': value 1.5 out of range [0.1, 1]"},
         BadScene{"no_objects.yaml", ":1: key 'objects': missing (expected a list of {model, count})"},
         BadScene{"invalid_yaml.yaml", ":3: invalid YAML: end of map flow not found"},

@@ -143,10 +143,15 @@ TEST(RecognizePointPairs, CapsThatNoFeaturePairPosesAreFound) {
   EXPECT_EQ(without.correct, 0);
   EXPECT_EQ(with.correct, 3) << r.detected.size() << " detected, " << r.stats.rejected_by_verify << " rejected";
   EXPECT_EQ(with.false_detections, 0);
+  // A cap on the floor ends in a step down to it all round: the outline test keeps every one.
+  params.verification.max_outline_continuation = 0.15;
+  EXPECT_EQ(evaluate({cap}, recognize({cap}, depth, camera, params), gt).correct, 3);
 }
 
 TEST(RecognizePointPairs, APartOutsideTheModelSetGivesNoDetection) {
-  // Boxes on the floor, recognized as caps: nothing of the image is a cap.
+  // Boxes on the floor, recognized as caps: nothing of the image is a cap. A cap posed into a box's
+  // top face explains what it covers (a 6 cm disk on a 5 cm wide face overhangs too little to be
+  // seen through); the face carrying on past its outline gives it away.
   ObjectModel cap = extract_model(cylinder_mesh(0.03, 0.009, 64), "cap");
   test::RaycastScene scene;
   scene.planes.push_back({Eigen::Vector3d::UnitZ(), 1.0});
@@ -157,6 +162,8 @@ TEST(RecognizePointPairs, APartOutsideTheModelSetGivesNoDetection) {
   const DepthImage depth = test::render(scene, camera.intrinsics);
   RecognitionParams params;
   params.point_pairs.enabled = true;
+  EXPECT_FALSE(recognize({cap}, depth, camera, params).detected.empty());
+  params.verification.max_outline_continuation = 0.15;
   EXPECT_TRUE(recognize({cap}, depth, camera, params).detected.empty());
 }
 

@@ -29,6 +29,12 @@ struct VerifyParams {
   /// pins or ribs hides much of its own camera-facing surface); per view direction, computed once.
   bool self_occlusion = false;
   int view_directions = 128;  ///< directions over the sphere the self-occlusion is computed for
+  /// Of the image cells just outside a detection's outline (beside a face seen within 60° of
+  /// head-on), the fraction whose measured point may lie in that face's plane: a pose inside a
+  /// larger surface of something else (a cap posed into a box's top) shows that surface carrying
+  /// on. 1 = no outline test.
+  double max_outline_continuation = 1.0;
+  int min_outline_cells = 8;  ///< cells the outline test needs before it judges
 };
 
 /// Low Hough peaks tried as detections (beyond the paper: an object showing only a cylinder and
