@@ -101,7 +101,8 @@ struct Kernel {
         I qu, qv;
         const F fqu = round_half_up(a.efx * qx * inv_qz + a.ecx, qu), fqv = round_half_up(a.efy * qy * inv_qz + a.ecy, qv);
         ok &= (qu >= 0) & (qu < a.emitter_width) & (qv >= 0) & (qv < a.emitter_height);
-        const I e_index = ok & (qv * a.emitter_width + qu);
+        // Masked before the product: a lane off the emitter image may hold a huge qv.
+        const I e_index = (ok & qv) * a.emitter_width + (ok & qu);
         F d;
         for (int l = 0; l < N; ++l)
           d[l] = a.emitter_depth != nullptr ? a.emitter_depth[static_cast<std::size_t>(e_index[l])] : 1.0f;
