@@ -255,6 +255,9 @@ ModelExtractParams ExtractionKeys::applied_to(ModelExtractParams params) const {
   params.coplanar_gap = coplanar_gap.value_or(params.coplanar_gap);
   params.min_cylinder_radius = min_cylinder_radius.value_or(params.min_cylinder_radius);
   params.min_cylinder_width = min_cylinder_width.value_or(params.min_cylinder_width);
+  params.symmetry_tol = symmetry_tol.value_or(params.symmetry_tol);
+  params.symmetry_inlier_fraction = symmetry_inlier_fraction.value_or(params.symmetry_inlier_fraction);
+  params.symmetry_max_deviation = symmetry_max_deviation.value_or(params.symmetry_max_deviation);
   return params;
 }
 
@@ -354,14 +357,15 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
   if (root["extraction"]) {
     const YAML::Node x = root["extraction"];
     check_keys(ctx, x, "extraction",
-               {"coplanar_angle", "coplanar_offset", "coplanar_gap", "min_cylinder_radius", "min_cylinder_width"});
-    auto in_range = [&](const char* key, double hi, const char* unit) -> std::optional<double> {
+               {"coplanar_angle", "coplanar_offset", "coplanar_gap", "min_cylinder_radius", "min_cylinder_width",
+                "symmetry_tol", "symmetry_inlier_fraction", "symmetry_max_deviation"});
+    auto in_range = [&](const char* key, double hi, const char* unit, double lo = 0.0) -> std::optional<double> {
       const YAML::Node n = x[key];
       if (!n) return std::nullopt;
       const std::string k = std::string("extraction.") + key;
       const double v = as_double(ctx, n, k);
-      require_input(v >= 0.0 && v <= hi,
-                    ctx.where(n, k) + ": expected a number in [0, " + num(hi) + "] " + unit + ", got '" + n.Scalar() + "'");
+      require_input(v >= lo && v <= hi, ctx.where(n, k) + ": expected a number in [" + num(lo) + ", " + num(hi) + "] " +
+                                            unit + ", got '" + n.Scalar() + "'");
       return v;
     };
     spec.extraction.coplanar_angle = in_range("coplanar_angle", 0.35, "rad");
@@ -369,6 +373,9 @@ ModelFileSpec read_model_spec(const std::filesystem::path& model_yaml) {
     spec.extraction.coplanar_gap = in_range("coplanar_gap", 0.05, "m");
     spec.extraction.min_cylinder_radius = in_range("min_cylinder_radius", 0.1, "m");
     spec.extraction.min_cylinder_width = in_range("min_cylinder_width", 0.1, "m");
+    spec.extraction.symmetry_tol = in_range("symmetry_tol", 0.1, "of the diameter");
+    spec.extraction.symmetry_inlier_fraction = in_range("symmetry_inlier_fraction", 1.0, "of the samples", 0.5);
+    spec.extraction.symmetry_max_deviation = in_range("symmetry_max_deviation", 0.5, "of the diameter");
   }
   if (root["extracted"]) {
     const YAML::Node x = root["extracted"];
@@ -547,6 +554,9 @@ void write_model_file(const ObjectModel& model, const ModelFileSpec& spec, const
   e << YAML::Key << "coplanar_gap" << YAML::Value << num(tolerances.coplanar_gap);
   e << YAML::Key << "min_cylinder_radius" << YAML::Value << num(tolerances.min_cylinder_radius);
   e << YAML::Key << "min_cylinder_width" << YAML::Value << num(tolerances.min_cylinder_width);
+  e << YAML::Key << "symmetry_tol" << YAML::Value << num(tolerances.symmetry_tol);
+  e << YAML::Key << "symmetry_inlier_fraction" << YAML::Value << num(tolerances.symmetry_inlier_fraction);
+  e << YAML::Key << "symmetry_max_deviation" << YAML::Value << num(tolerances.symmetry_max_deviation);
   e << YAML::EndMap;
   e << YAML::Key << "extracted" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "triangles" << YAML::Value << model.mesh.triangles.size();

@@ -99,8 +99,8 @@ Eigen::Matrix3d frame_of(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return F;
 }
 
-bool contains_rotation(const std::vector<Eigen::Matrix3d>& set, const Eigen::Matrix3d& R) {
-  return std::any_of(set.begin(), set.end(), [&](const Eigen::Matrix3d& S) { return rotation_angle_between(S, R) < 1e-3; });
+bool contains_rotation(const std::vector<Eigen::Matrix3d>& set, const Eigen::Matrix3d& R, double tol = 1e-3) {
+  return std::any_of(set.begin(), set.end(), [&](const Eigen::Matrix3d& S) { return rotation_angle_between(S, R) < tol; });
 }
 
 }  // namespace
@@ -134,24 +134,39 @@ SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<Plan
   if (!(diameter > 0)) diameter = mesh.diameter();
   const double tol = params.symmetry_tol * diameter;
   const SurfaceGrid grid(mesh, tol);
+  const SurfaceGrid outer(mesh, std::max(tol, params.symmetry_max_deviation * diameter));
 
-  // Samples: vertices and triangle centroids, evenly strided, at most ~1500 each.
+  // Samples spread evenly over the surface's area (so a fraction of samples is a fraction of the
+  // surface, however finely a detail is tessellated): the k-th falls where the cumulative area
+  // passes (k + ½)·A/N, at a low-discrepancy point of that triangle. Deterministic.
+  constexpr std::size_t kSamples = 3000;
   std::vector<Eigen::Vector3d> samples;
-  const std::size_t vstride = std::max<std::size_t>(1, mesh.vertices.size() / 1500);
-  for (std::size_t i = 0; i < mesh.vertices.size(); i += vstride) samples.push_back(mesh.vertices[i] - c);
-  const std::size_t tstride = std::max<std::size_t>(1, mesh.triangles.size() / 1500);
-  for (std::size_t t = 0; t < mesh.triangles.size(); t += tstride) {
-    const auto& f = mesh.triangles[t];
-    samples.push_back((mesh.vertices[f[0]] + mesh.vertices[f[1]] + mesh.vertices[f[2]]) / 3.0 - c);
+  samples.reserve(kSamples);
+  {
+    double cumulative = 0;
+    std::size_t t = 0;
+    for (std::size_t k = 0; k < kSamples; ++k) {
+      const double target = (static_cast<double>(k) + 0.5) * total_area / static_cast<double>(kSamples);
+      while (t + 1 < mesh.triangles.size() && cumulative + mesh.face_area(t) < target) cumulative += mesh.face_area(t++);
+      double u = std::fmod(0.5 + 0.7548776662466927 * static_cast<double>(k), 1.0);
+      double v = std::fmod(0.5 + 0.5698402909980532 * static_cast<double>(k), 1.0);
+      if (u + v > 1) u = 1 - u, v = 1 - v;
+      const auto& f = mesh.triangles[t];
+      const Eigen::Vector3d& a = mesh.vertices[f[0]];
+      samples.push_back(a + u * (mesh.vertices[f[1]] - a) + v * (mesh.vertices[f[2]] - a) - c);
+    }
   }
-  // A few samples may miss (small asymmetric details such as a label or a sprue stub, as BOP
-  // treats symmetry "up to small details"); the rest must land on the surface.
+  // A few samples may miss (small asymmetric details such as a key, a label or a sprue stub, as
+  // BOP treats symmetry "up to small details"); the rest must land on the surface, and none may
+  // move farther than symmetry_max_deviation (a detail, not a different part of the shape).
   const std::size_t allowed_misses =
       static_cast<std::size_t>(std::floor((1.0 - params.symmetry_inlier_fraction) * static_cast<double>(samples.size())));
   auto verify = [&](const Eigen::Matrix3d& R) {
     std::size_t misses = 0;
-    for (const auto& s : samples)
-      if (!grid.near(R * s + c) && ++misses > allowed_misses) return false;
+    for (const auto& s : samples) {
+      const Eigen::Vector3d p = R * s + c;
+      if (!grid.near(p) && (++misses > allowed_misses || !outer.near(p))) return false;
+    }
     return true;
   };
 
@@ -217,7 +232,9 @@ SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<Plan
     // Directions to the samples farthest from the axis: flip axes of n-gonal parts pass through
     // a vertex or an edge midpoint.
     std::vector<std::pair<double, Eigen::Vector3d>> radial;
-    for (const auto& s : samples) {
+    const std::size_t vstride = std::max<std::size_t>(1, mesh.vertices.size() / 1500);
+    for (std::size_t i = 0; i < mesh.vertices.size(); i += vstride) {
+      const Eigen::Vector3d s = mesh.vertices[i] - c;
       const Eigen::Vector3d r = s - axis * axis.dot(s);
       radial.emplace_back(r.norm(), r);
     }
@@ -248,14 +265,17 @@ SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<Plan
     for (const auto& d : perpendicular) add_candidate(Eigen::AngleAxisd(kPi, d).toRotationMatrix());
   }
 
+  // Within the tolerances a slight turn maps any shape nearly onto itself: a symmetry turns by at
+  // least the smallest n-fold step tested, and two rotations closer than that are one symmetry.
+  const double min_turn = 2 * kPi / params.max_symmetry_fold - 1e-6;
+  auto turns = [&](const Eigen::Matrix3d& R) { return rotation_angle_between(R, Eigen::Matrix3d::Identity()) >= min_turn; };
   for (const auto& R : candidates)
-    if (rotation_angle_between(R, Eigen::Matrix3d::Identity()) > 1e-3 && !contains_rotation(group.rotations, R) && verify(R))
-      group.rotations.push_back(R);
+    if (turns(R) && !contains_rotation(group.rotations, R, min_turn) && verify(R)) group.rotations.push_back(R);
   // Closure: products of symmetries are symmetries (re-verified, so tolerances cannot drift).
   for (std::size_t i = 0; i < group.rotations.size() && group.rotations.size() < 256; ++i)
     for (std::size_t j = 1; j < group.rotations.size() && group.rotations.size() < 256; ++j) {
       const Eigen::Matrix3d P = orthonormalize(group.rotations[i] * group.rotations[j]);
-      if (!contains_rotation(group.rotations, P) && verify(P)) group.rotations.push_back(P);
+      if (turns(P) && !contains_rotation(group.rotations, P, min_turn) && verify(P)) group.rotations.push_back(P);
     }
   return group;
 }

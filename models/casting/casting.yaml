@@ -153,6 +153,9 @@ extraction:
   coplanar_gap: 0.003
   min_cylinder_radius: 0.005
   min_cylinder_width: 0.008
+  symmetry_tol: 0.02
+  symmetry_inlier_fraction: 0.97
+  symmetry_max_deviation: 0.1
 extracted:
   triangles: 132
   watertight: true

@@ -65,18 +65,39 @@ TEST(ModelAssets, TlessPartsGivePlausibleFeatures) {
 TEST(ModelAssets, TlessObj04HasARevolutionAxisUpToSmallDetails) {
   SKIP_WITHOUT_ASSETS("tless_subset");
   const fs::path path = kAssets / "tless_subset" / "obj_04.stl";
-  // Strictly (0.5 % of the diameter, 98 % of the samples) the part's details break the symmetry…
-  EXPECT_EQ(extract_and_print(path, 0.001).model.continuous_symmetry_axis_O, Eigen::Vector3d::Zero());
-  // …at the tolerance BOP uses for T-LESS ("symmetric up to small details") it has a revolution axis.
-  ModelExtractParams loose;
-  loose.symmetry_tol = 0.02;
-  loose.symmetry_inlier_fraction = 0.95;
-  const Figures f = extract_and_print(path, 0.001, loose);
+  // Up to small details (97 % of the surface within 2 % of the diameter, none farther than 10 %),
+  // as BOP declares T-LESS's symmetries, the part is a body of revolution…
+  const Figures f = extract_and_print(path, 0.001);
   EXPECT_NEAR(std::abs(f.model.continuous_symmetry_axis_O.z()), 1.0, 1e-3);
+  // …strictly (0.5 % of the diameter, 98 % of the surface) its key breaks the symmetry.
+  ModelExtractParams strict;
+  strict.symmetry_tol = 0.005;
+  strict.symmetry_inlier_fraction = 0.98;
+  EXPECT_EQ(extract_and_print(path, 0.001, strict).model.continuous_symmetry_axis_O, Eigen::Vector3d::Zero());
+  // No detail may move farther than symmetry_max_deviation: at 5 % of the diameter it has none.
+  ModelExtractParams no_far_details;
+  no_far_details.symmetry_max_deviation = 0.05;
+  EXPECT_EQ(extract_and_print(path, 0.001, no_far_details).model.continuous_symmetry_axis_O, Eigen::Vector3d::Zero());
   // A large cylinder along z is found.
   ASSERT_FALSE(f.model.cylinders.empty());
   EXPECT_NEAR(std::abs(f.model.cylinders[0].axis_O.z()), 1.0, 1e-3);
   EXPECT_NEAR(f.model.cylinders[0].radius, 0.020, 5e-4);
+}
+
+TEST(ModelAssets, TlessPartsSymmetricUpToSmallDetails) {
+  SKIP_WITHOUT_ASSETS("tless_subset");
+  // Half turns that keep 97 % of the surface within 2 % of the diameter: obj_05, 06, 08 (about
+  // their long sides' normal) and obj_19; obj_09 and obj_13 turned keep less (96 %, 95 %).
+  for (const auto& [name, count] : std::vector<std::pair<std::string, std::size_t>>{
+           {"obj_05", 2}, {"obj_06", 2}, {"obj_08", 2}, {"obj_09", 1}, {"obj_13", 1}, {"obj_19", 2}}) {
+    SCOPED_TRACE(name);
+    const Figures f = extract_and_print(kAssets / "tless_subset" / (name + ".stl"), 0.001);
+    EXPECT_EQ(f.model.symmetries.size(), count);
+    EXPECT_EQ(f.model.continuous_symmetry_axis_O, Eigen::Vector3d::Zero());
+    for (const auto& R : f.model.symmetries)
+      if (count == 2 && rotation_angle_between(R, Eigen::Matrix3d::Identity()) > 1e-3)
+        EXPECT_NEAR(rotation_angle_between(R, Eigen::Matrix3d::Identity()), 3.14159265358979, 1e-2) << "a half turn";
+  }
 }
 
 TEST(ModelAssets, TlessInMillimetresWithoutScaleIsAUnitsError) {

@@ -262,7 +262,10 @@ TEST(ModelIoBadInput, ExtractionToleranceOutOfRange) {
   EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_extraction_key.yaml"); }),
             (kData / "bad_extraction_key.yaml").string() +
                 ":6: extraction.coplanar_gaps: unknown key (expected one of: coplanar_angle, coplanar_gap, coplanar_offset, "
-                "min_cylinder_radius, min_cylinder_width)");
+                "min_cylinder_radius, min_cylinder_width, symmetry_inlier_fraction, symmetry_max_deviation, symmetry_tol)");
+  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_symmetry_fraction.yaml"); }),
+            (kData / "bad_symmetry_fraction.yaml").string() +
+                ":6: extraction.symmetry_inlier_fraction: expected a number in [0.5, 1] of the samples, got '0.4'");
 }
 
 TEST(ModelIoBadInput, WrongUnitsNameTheModelFileAndSuggestTheScale) {

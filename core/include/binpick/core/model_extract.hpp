@@ -34,8 +34,11 @@ struct ModelExtractParams {
   /// m: smallest extent across the axis (arc width radius × min(span, π)) and along it (length):
   /// normals over recognition's 7-pixel window (~8 mm at 1 m, fx 800) do not turn across less.
   double min_cylinder_width = 8e-3;
-  double symmetry_tol = 0.005;             ///< surface distance allowed for a symmetry, relative to the diameter
-  double symmetry_inlier_fraction = 0.98;  ///< samples that must map onto the surface (small details may not)
+  // A symmetry "up to small details", as BOP declares the symmetries of T-LESS: most of the
+  // surface maps onto itself, and no detail moves farther than a pose error evaluation accepts.
+  double symmetry_tol = 0.02;              ///< surface distance allowed for a symmetry, relative to the diameter
+  double symmetry_inlier_fraction = 0.97;  ///< samples that must map within symmetry_tol (details: at most 3 %)
+  double symmetry_max_deviation = 0.1;     ///< every sample maps this close (× diameter; MSSD's correctness bound)
   int max_symmetry_fold = 64;              ///< n-fold rotations tested about an axis of equal inertia
   double density = 1000.0;                 ///< kg/m³: mass = density × enclosed volume
   double max_diameter = 2.0;               ///< m: a larger part is taken to be in the wrong units
@@ -91,8 +94,10 @@ OrientedBox tight_boundary_box(const TriangleMesh& mesh, const std::vector<Plana
 /// pairs of equal planar faces and from the principal axes of the surface's second moment (snapped
 /// to a cylinder axis or face normal within 0.1 rad; 180° flips; n-fold and continuous rotations
 /// about an axis of equal inertia); each is accepted when symmetry_inlier_fraction of the sample
-/// points (vertices and triangle centroids) map within symmetry_tol × diameter of the surface;
-/// the accepted set is closed under composition. `diameter` 0 = computed from the mesh.
+/// points (spread evenly over the surface) map within symmetry_tol × diameter of the surface and
+/// all of them within symmetry_max_deviation × diameter (symmetric up to small details); rotations
+/// closer than 2π / max_symmetry_fold are one; the accepted set is closed under composition.
+/// `diameter` 0 = computed from the mesh.
 SymmetryGroup detect_symmetries(const TriangleMesh& mesh, const std::vector<PlanarFeature>& planes,
                                 const std::vector<CylindricalFeature>& cylinders, const ModelExtractParams& params = {},
                                 double diameter = 0.0);

@@ -42,6 +42,9 @@ struct ExtractionKeys {
   std::optional<double> coplanar_gap;         ///< m, [0, 0.05]
   std::optional<double> min_cylinder_radius;  ///< m, [0, 0.1]
   std::optional<double> min_cylinder_width;   ///< m, [0, 0.1]
+  std::optional<double> symmetry_tol;              ///< × diameter, [0, 0.1]
+  std::optional<double> symmetry_inlier_fraction;  ///< [0.5, 1]
+  std::optional<double> symmetry_max_deviation;    ///< × diameter, [0, 0.5]
   /// `params` with the declared keys applied.
   [[nodiscard]] ModelExtractParams applied_to(ModelExtractParams params) const;
 };
