@@ -102,7 +102,8 @@ int run_cli(int argc, char** argv) {
   RenderCommand render_cmd;
   auto* render = cli.add_subcommand("render", "Drop and settle a scene, then write what the range finder sees");
   render->add_option("scene", render_cmd.scene, "scene YAML (default: the embedded default scene)");
-  render->add_option("--out", render_cmd.out, "output folder")->required();
+  render->add_option("--out", render_cmd.out, "output folder");
+  render->add_option("--bop", render_cmd.bop, "BOP dataset folder: the frame as scene 0, image 0, with models/ (--out and/or --bop)");
   render->add_option("--seed", render_cmd.seed, "master seed (default: the scene's)");
 
   RunCommand run_cmd;
@@ -131,6 +132,8 @@ int run_cli(int argc, char** argv) {
     sub->add_option("--out", batch_cmd.options.out_dir, "output folder (run.json, trials.jsonl, timings.jsonl, summary.json)");
   }
   trials->add_flag("--resume", batch_cmd.options.resume, "continue an interrupted batch in --out (same settings)");
+  trials->add_option("--bop", batch_cmd.options.bop_dir,
+                     "BOP dataset folder (new or empty): each trial a scene, each frame an image, with models/");
   std::string shard_text;
   trials->add_option("--shard", shard_text,
                      "run shard K of M only: the trials i with i mod M = K-1 (merge the shards with binpick merge)");
@@ -189,7 +192,10 @@ int run_cli(int argc, char** argv) {
     if (recognize->parsed()) return run_recognize_command(rec_cmd);
     if (merge->parsed()) return run_merge_command(merge_cmd);
 #ifdef BINPICK_WITH_SIM
-    if (render->parsed()) return run_render_command(render_cmd);
+    if (render->parsed()) {
+      require_input(!render_cmd.out.empty() || !render_cmd.bop.empty(), "render: expected --out DIR, --bop DIR or both");
+      return run_render_command(render_cmd);
+    }
     if (run->parsed()) {
       run_cmd.condition = parse_condition(run_condition);
       run_cmd.mode = parse_mode(run_mode);

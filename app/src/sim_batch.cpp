@@ -1,5 +1,6 @@
 #include "batch_files.hpp"
 #include "binpick/app/batch.hpp"
+#include "binpick/app/bop.hpp"
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
 
@@ -145,6 +146,21 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
     for (const char* name : {"trials.jsonl", "timings.jsonl", "summary.json", "timing_summary.json"})
       std::filesystem::remove(options.out_dir / name);
   }
+  if (!options.bop_dir.empty()) {
+    const auto& bop = options.bop_dir;
+    if (!options.resume) {
+      require_input(!std::filesystem::exists(bop) || (std::filesystem::is_directory(bop) && std::filesystem::is_empty(bop)),
+                    "--bop " + bop.string() + ": expected a new or empty folder (a batch does not mix with other scenes)");
+    } else {
+      for (const Json& r : records) {
+        if (r.value("status", "") != "ok") continue;  // a trial that failed has no scene
+        const auto dir = bop::scene_dir(bop, r["trial"].get<long long>());
+        require_input(std::filesystem::is_directory(dir), "--bop " + bop.string() + ": --resume: " + dir.string() +
+                                                              " is missing (a trial done without --bop, or another folder)");
+      }
+    }
+    bop::write_dataset_files(bop, context.scene.camera.intrinsics, context.models);
+  }
   write_atomically(meta_path, [&](std::ostream& os) { os << manifest_to_json(manifest).dump(2) << '\n'; });
 
   LineAppender jsonl(jsonl_path), timing_file(timings_path);
@@ -162,6 +178,7 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
   TrialOptions trial_options;
   trial_options.condition = condition;
   trial_options.mode = mode;
+  trial_options.bop_dir = options.bop_dir;
 
   auto write_ready = [&]() {  // under the mutex
     while (!ready.empty() && ready.begin()->first == written) {
@@ -204,6 +221,13 @@ BatchResult run_batch(const TrialContext& context, const BatchOptions& options) 
       try {
         if (workspace == nullptr) workspace = std::make_unique<TrialWorkspace>(context);
         out = run_trial(context, options.seed, static_cast<std::uint64_t>(i), trial_options, workspace.get());
+      } catch (const bop::WriteError&) {
+        // A failed export write stops the batch like a failed log write: the trial is not logged,
+        // so --resume runs it (and its scene) again.
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!write_failure) write_failure = std::current_exception();
+        failed.store(true);
+        break;
       } catch (const std::exception& e) {
         // A failing trial is recorded as such and the batch goes on.
         out.record = Json{{"trial", i}, {"seed", options.seed}, {"status", "error"}, {"error", e.what()}};

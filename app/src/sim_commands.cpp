@@ -1,5 +1,6 @@
 // Subcommands that drive the simulator: render, run, trials, gate.
 #include "binpick/app/batch.hpp"
+#include "binpick/app/bop.hpp"
 #include "binpick/app/commands.hpp"
 #include "binpick/app/default_scene.hpp"  // generated from scenes/default.yaml
 #include "binpick/core/error.hpp"
@@ -29,6 +30,17 @@ int run_render_command(const RenderCommand& command) {
   const DepthImage depth = sensor.sense(frame, view, sensor_rng);
   const auto truth = sensor.ground_truth(frame, view);
 
+  if (!command.bop.empty()) {
+    bop::write_dataset_files(command.bop, camera.intrinsics, context.models);
+    bop::SceneWriter writer(bop::scene_dir(command.bop, 0), 0);
+    Json ids = Json::array();
+    for (const auto& g : truth) ids.push_back(g.id);
+    writer.add_image(0, camera, depth, sensor.bop_objects(frame, view), {}, Json{{"objects", ids}});
+    writer.commit(Json{{"format", "binpick pick sequence"}, {"scene", scene.name}, {"seed", seed}, {"trial", 0}});
+    std::printf("wrote BOP dataset %s: camera.json, models/ (%zu models), test/000000 (1 image, %zu objects)\n",
+                command.bop.c_str(), context.models.size(), truth.size());
+  }
+  if (command.out.empty()) return 0;
   const std::filesystem::path dir = command.out;
   std::filesystem::create_directories(dir);
   const double depth_scale = 0.1;  // mm per unit: 0.1 mm steps up to 6.5 m

@@ -3,6 +3,7 @@
 // records with visibility. Recognition never sees anything but the sensed depth image.
 #pragma once
 
+#include "binpick/app/bop.hpp"
 #include "binpick/core/object_model.hpp"
 #include "binpick/core/scene.hpp"
 #include "binpick/recognition/evaluate.hpp"
@@ -36,6 +37,9 @@ class SensorView {
   }
   /// Ground truth with visible fractions, for judging recognition afterwards.
   [[nodiscard]] std::vector<recognition::GroundTruthObject> ground_truth(const Frame& frame, const WorldSnapshot& view) const;
+  /// The same as BOP ground truth (obj_id = model index + 1), in the order of view.instances: the
+  /// model in the camera, the silhouette rendered alone and the visible pixels of the label image.
+  [[nodiscard]] std::vector<bop::GtObject> bop_objects(const Frame& frame, const WorldSnapshot& view) const;
   [[nodiscard]] const Camera& camera() const { return camera_; }
 
  private:

@@ -1,6 +1,7 @@
 // The closed loop of one trial. Honesty: recognition gets only the sensed depth image and the
 // camera; planning gets only recognition's output (ground-truth boxes only in `known`); ground
 // truth is read to render the scene and, afterwards, to judge what happened.
+#include "binpick/app/bop.hpp"
 #include "binpick/app/images.hpp"
 #include "binpick/app/trial.hpp"
 #include "binpick/core/timing.hpp"
@@ -137,6 +138,8 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   constexpr double kSameTargetAngle = 0.2;      // rad
   Frame& frame = kept.frame;
   DepthImage& depth = kept.depth;
+  std::optional<bop::SceneWriter> bop_scene;
+  if (!options.bop_dir.empty()) bop_scene.emplace(bop::scene_dir(options.bop_dir, static_cast<long long>(trial)), static_cast<int>(trial));
   for (int frame_index = 0;; ++frame_index) {
     const std::vector<int> remaining = world.in_bin();
     if (remaining.empty()) {
@@ -196,6 +199,16 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
       write_hough_png(options.image_dir / "hough.png", rec.hough);
     }
 
+    // The frame as a BOP image: what the sensor saw, the ground truth, recognition's detections
+    // and (as binpick's extension) this frame's pick and the binpick ids of the ground truth.
+    const auto export_frame = [&](const Json& pick) {
+      if (!bop_scene) return;
+      Json ids = Json::array();
+      for (const auto& instance : view.instances) ids.push_back(instance.label - 1);
+      bop_scene->add_image(frame_index, camera, depth, sensor.bop_objects(frame, view), rec.detected,
+                           Json{{"objects", ids}, {"pick", pick}});
+    };
+
     Json pick;
     pick["trial"] = trial;
     pick["attempt"] = frame_index;
@@ -228,6 +241,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
         // The pile has moved: an earlier failure says nothing about the new poses.
         failed_targets.clear();
       }
+      export_frame(pick);
       picks.push_back(pick);
       t["execute_ms"] = 0.0;
       pick_timings.push_back(t);
@@ -298,6 +312,7 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
       ++consecutive_failures;
       failed_targets.push_back(rec.detected[static_cast<std::size_t>(plan.target)].X_WO);
     }
+    export_frame(pick);
     picks.push_back(pick);
     pick_timings.push_back(t);
     if (options.on_pick) options.on_pick(pick);
@@ -317,6 +332,14 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
   record["stop"] = stop;
   record["status"] = "ok";
   record["picks"] = picks;
+  if (bop_scene) {
+    Json ext{{"format", "binpick pick sequence"}, {"scene", scene.name}, {"seed", seed}, {"trial", trial}};
+    for (const char* key : {"condition", "mode", "objects", "attempts", "successes", "remaining", "cleared", "stop"})
+      ext[key] = record[key];
+    const auto ts = std::chrono::steady_clock::now();
+    bop_scene->commit(ext);
+    timings["bop_ms"] = ms_since(ts);
+  }
   timings["picks"] = pick_timings;
   timings["total_ms"] = ms_since(t0);
   return out;

@@ -9,6 +9,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 #include <unistd.h>
 
 namespace binpick {
@@ -27,11 +28,11 @@ void write_png(const std::filesystem::path& path, int width, int height, int bit
   require_input(file != nullptr, path.string() + ": cannot write (folder missing or not writable)");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
-  if (setjmp(png_jmpbuf(png))) {
+  if (setjmp(png_jmpbuf(png))) {  // libpng reports a short fwrite (a full disk) here
     png_destroy_write_struct(&png, &info);
     file.reset();
     std::filesystem::remove(tmp);
-    throw InputError(path.string() + ": PNG write failed");
+    throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
   }
   png_init_io(png, file.get());
   png_set_IHDR(png, info, width, height, bit_depth, color_type, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
@@ -42,8 +43,19 @@ void write_png(const std::filesystem::path& path, int width, int height, int bit
   png_write_image(png, const_cast<png_bytepp>(rows.data()));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  file.reset();
-  std::filesystem::rename(tmp, path);
+  // fclose flushes the stdio buffer: a full disk may only show here.
+  const bool flushed = std::fflush(file.get()) == 0 && std::ferror(file.get()) == 0;
+  const bool closed = std::fclose(file.release()) == 0;
+  if (!flushed || !closed) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp);
+    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
+  }
 }
 
 }  // namespace
@@ -53,6 +65,12 @@ void write_png_rgb(const RgbImage& image, const std::filesystem::path& path) {
   for (int v = 0; v < image.height; ++v)
     rows[v] = const_cast<png_bytep>(&image.rgb[static_cast<std::size_t>(v) * image.width * 3]);
   write_png(path, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, rows);
+}
+
+void write_png_gray8(int width, int height, const std::vector<std::uint8_t>& pixels, const std::filesystem::path& path) {
+  std::vector<png_bytep> rows(height);
+  for (int v = 0; v < height; ++v) rows[v] = const_cast<png_bytep>(&pixels[static_cast<std::size_t>(v) * width]);
+  write_png(path, width, height, 8, PNG_COLOR_TYPE_GRAY, rows);
 }
 
 void write_png_gray16(int width, int height, const std::vector<std::uint16_t>& pixels, const std::filesystem::path& path) {

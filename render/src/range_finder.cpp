@@ -92,6 +92,18 @@ struct RangeFinder::Impl {
   };
   mutable std::unordered_map<AloneKey, std::size_t, AloneKeyHash> alone_pixels;
   static constexpr std::size_t kMaxAloneEntries = 4096;  // a bounded memo, not a leak over long runs
+  // The same for whole silhouettes (a few kB each, so fewer of them).
+  mutable std::unordered_map<AloneKey, Silhouette, AloneKeyHash> alone_masks;
+  static constexpr std::size_t kMaxAloneMasks = 512;
+
+  AloneKey alone_key(const DrawItem& item, const Pose& X_CW) const {
+    const Pose X_CO = X_CW * item.X_WO;
+    AloneKey key;
+    key.mesh = item.mesh;
+    Eigen::Map<Eigen::Matrix3d>(key.X_CO) = X_CO.linear();
+    Eigen::Map<Eigen::Vector3d>(key.X_CO + 9) = X_CO.translation();
+    return key;
+  }
 
   std::vector<DrawItem> items(const std::vector<RenderInstance>& instances, bool with_bin) const {
     std::vector<DrawItem> out;
@@ -330,10 +342,7 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
     out[i].label = instances[i].label;
     out[i].visible_pixels = histogram[static_cast<std::size_t>(instances[i].label)];
     const Pose X_CO = X_CW * items[i].X_WO;
-    Impl::AloneKey key;
-    key.mesh = items[i].mesh;
-    Eigen::Map<Eigen::Matrix3d>(key.X_CO) = X_CO.linear();
-    Eigen::Map<Eigen::Vector3d>(key.X_CO + 9) = X_CO.translation();
+    const Impl::AloneKey key = impl_->alone_key(items[i], X_CW);
     auto cached = impl_->alone_pixels.find(key);
     if (cached == impl_->alone_pixels.end()) {
       // Alone, every drawn pixel (window depth below 1) is this instance, whatever its label.
@@ -351,6 +360,31 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
     out[i].fraction = out[i].unoccluded_pixels > 0
                           ? static_cast<double>(out[i].visible_pixels) / static_cast<double>(out[i].unoccluded_pixels)
                           : 0.0;
+  }
+  return out;
+}
+
+std::vector<Silhouette> RangeFinder::silhouettes(const std::vector<RenderInstance>& instances, const Pose& X_WC) const {
+  check_camera_pose(X_WC);
+  const auto items = impl_->items(instances, false);
+  const Pose X_CW = X_WC.inverse();
+  std::vector<Silhouette> out(instances.size());
+  for (std::size_t i = 0; i < instances.size(); ++i) {
+    const Impl::AloneKey key = impl_->alone_key(items[i], X_CW);
+    auto cached = impl_->alone_masks.find(key);
+    if (cached == impl_->alone_masks.end()) {
+      Silhouette s;
+      const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_CW * items[i].X_WO, impl_->K);
+      if (rect.width > 0 && rect.height > 0) {  // else entirely outside the image
+        std::vector<float>& z = impl_->lone_z;
+        impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);
+        s = Silhouette{rect.x, rect.y, rect.width, rect.height, std::vector<std::uint8_t>(z.size())};
+        for (std::size_t p = 0; p < z.size(); ++p) s.covered[p] = z[p] < 1.0f ? 1 : 0;
+      }
+      if (impl_->alone_masks.size() >= Impl::kMaxAloneMasks) impl_->alone_masks.clear();
+      cached = impl_->alone_masks.emplace(key, std::move(s)).first;
+    }
+    out[i] = cached->second;
   }
   return out;
 }

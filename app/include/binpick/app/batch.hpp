@@ -33,6 +33,10 @@ struct BatchOptions {
   std::string scene_yaml;
   /// SIGINT/SIGTERM stop the batch after the trials in progress (the CLI sets it).
   bool stop_on_signal = false;
+  /// A BOP dataset folder (bop.hpp; empty = none): camera.json and models/ first, then each trial
+  /// as scene test/NNNNNN (NNNNNN = trial index) once it is complete. A new batch needs a folder
+  /// that is missing or empty; --resume needs the scenes of the trials already done.
+  std::filesystem::path bop_dir;
 };
 
 struct BatchResult {

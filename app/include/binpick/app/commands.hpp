@@ -47,6 +47,7 @@ int run_recognize_command(const RecognizeCommand& command);
 
 struct RenderCommand {
   std::string scene, out;
+  std::string bop;  ///< BOP dataset folder (bop.hpp): the frame as scene 0, image 0; empty = none
   std::optional<std::uint64_t> seed;
 };
 int run_render_command(const RenderCommand& command);

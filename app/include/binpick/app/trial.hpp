@@ -48,6 +48,10 @@ struct TrialOptions {
   std::optional<ExecutionMode> mode;              ///< overrides scene.execution.mode
   std::filesystem::path image_dir;                ///< first frame's pictures go here (empty = none)
   std::function<void(const Json& pick)> on_pick;  ///< called after every attempt (for `run`)
+  /// A BOP dataset folder (bop.hpp): the trial becomes its scene test/NNNNNN (NNNNNN = trial
+  /// index), each frame of the loop an image; empty = no export. Written in full when the trial
+  /// ends (bop::WriteError naming the file on a failed write).
+  std::filesystem::path bop_dir;
 };
 
 /// A trial's deterministic record (identical for the same seed and build) and its wall-clock

@@ -1,4 +1,4 @@
-// Minimal PNG reading/writing over libpng (8-bit RGB, 16-bit gray). Writes go to a temporary
+// Minimal PNG reading/writing over libpng (8-bit RGB, 8- and 16-bit gray). Writes go to a temporary
 // name and are renamed, so no half-written file is left behind.
 #pragma once
 
@@ -23,7 +23,10 @@ struct RgbImage {
   }
 };
 
+/// Writers: InputError naming the file when it cannot be created, std::runtime_error naming it
+/// when a write fails (disk full, I/O error); no file is left behind then.
 void write_png_rgb(const RgbImage& image, const std::filesystem::path& path);
+void write_png_gray8(int width, int height, const std::vector<std::uint8_t>& pixels, const std::filesystem::path& path);
 void write_png_gray16(int width, int height, const std::vector<std::uint16_t>& pixels, const std::filesystem::path& path);
 /// Reads a grayscale PNG (8 or 16 bit) as 16-bit values. Throws InputError naming the file.
 std::vector<std::uint16_t> read_png_gray16(const std::filesystem::path& path, int& width, int& height);

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -50,6 +51,18 @@ struct Visibility {
   std::size_t visible_pixels = 0;     ///< pixels with this label in the full scene render
   std::size_t unoccluded_pixels = 0;  ///< pixels it covers when rendered alone (no bin, no other object)
   double fraction = 0.0;              ///< visible / unoccluded (0 when unoccluded is 0)
+};
+
+/// An instance rendered alone (no bin, no other object), clipped to the image: the pixels of a
+/// window that it covers. Its pixel count is what Visibility::unoccluded_pixels counts.
+struct Silhouette {
+  int x = 0, y = 0, width = 0, height = 0;  ///< the window, in image pixels
+  std::vector<std::uint8_t> covered;        ///< row-major over the window: 1 = covered, else 0
+  /// Whether image pixel (u, v) is covered (false outside the window).
+  [[nodiscard]] bool at(int u, int v) const {
+    return u >= x && v >= y && u < x + width && v < y + height &&
+           covered[static_cast<std::size_t>(v - y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(u - x)] != 0;
+  }
 };
 
 /// Bin floor and four walls (outward triangles, world frame): the floor's top face is z = 0, the
@@ -125,6 +138,9 @@ class RangeFinder {
   /// The same, reusing an ideal frame already rendered from X_WC.
   [[nodiscard]] std::vector<Visibility> visibility(const Frame& ideal, const std::vector<RenderInstance>& instances,
                                                    const Pose& X_WC) const;
+  /// Each instance's silhouette rendered alone from X_WC (same order as `instances`).
+  /// @throws InputError on an unknown mesh index or an invalid pose.
+  [[nodiscard]] std::vector<Silhouette> silhouettes(const std::vector<RenderInstance>& instances, const Pose& X_WC) const;
 
  private:
   struct Impl;
