@@ -1,14 +1,24 @@
 // BOP export: the files of a BOP dataset from binpick frames and models (bop.hpp states the
-// conventions). Every write goes through a temporary name and is checked.
+// conventions). Every write is checked; a scene's folder is renamed into place whole, the dataset's
+// own files go through temporary names.
 #include "binpick/app/bop.hpp"
 
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
 #include "binpick/core/png_io.hpp"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <cerrno>
+#include <cstring>
 #include <cstdio>
 #include <system_error>
 
@@ -74,20 +84,40 @@ std::string mesh_ply_mm(const TriangleMesh& mesh, const std::string& name) {
   return out;
 }
 
-void write_mask_png(const std::vector<std::uint8_t>& mask, int width, int height, std::vector<std::uint8_t>& scratch,
-                    const std::filesystem::path& path) {
+/// Writes a file inside the scene's temporary folder: the folder is renamed into place whole, so
+/// its files need no temporary names of their own. Every write and the close are checked.
+void write_in_scene(const std::filesystem::path& path, const std::string& bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw WriteError(path.string() + ": cannot write (" + std::strerror(errno) + ")");
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const std::string reason = n < 0 ? std::strerror(errno) : "nothing written";
+      ::close(fd);
+      throw WriteError(path.string() + ": write failed (" + reason + ")");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd) != 0) throw WriteError(path.string() + ": write failed (" + std::strerror(errno) + ")");
+}
+
+/// A window's mask as a whole-image 8-bit PNG, 255 = set.
+void write_mask_png(const GtObject& o, const std::vector<std::uint8_t>& mask, int width, int height,
+                    std::vector<std::uint8_t>& scratch, const std::filesystem::path& path) {
   scratch.resize(mask.size());
   for (std::size_t p = 0; p < mask.size(); ++p) scratch[p] = mask[p] != 0 ? 255 : 0;
-  checked([&] { write_png_gray8(width, height, scratch, path); });
+  write_in_scene(path, encode_png_gray8_window(width, height, o.x, o.y, o.width, o.height, scratch));
 }
 
 }  // namespace
 
-std::array<int, 4> bbox_of(const std::vector<std::uint8_t>& mask, int width, int height) {
-  int x0 = width, y0 = height, x1 = -1, y1 = -1;
-  for (int v = 0; v < height; ++v) {
-    const std::uint8_t* row = &mask[static_cast<std::size_t>(v) * static_cast<std::size_t>(width)];
-    for (int u = 0; u < width; ++u) {
+std::array<int, 4> bbox_of(const GtObject& o, const std::vector<std::uint8_t>& mask) {
+  int x0 = o.width, y0 = o.height, x1 = -1, y1 = -1;
+  for (int v = 0; v < o.height; ++v) {
+    const std::uint8_t* row = &mask[static_cast<std::size_t>(v) * static_cast<std::size_t>(o.width)];
+    for (int u = 0; u < o.width; ++u) {
       if (row[u] == 0) continue;
       x0 = std::min(x0, u);
       x1 = std::max(x1, u);
@@ -96,33 +126,40 @@ std::array<int, 4> bbox_of(const std::vector<std::uint8_t>& mask, int width, int
     }
   }
   if (x1 < 0) return {-1, -1, -1, -1};
-  return {x0, y0, x1 - x0, y1 - y0};
+  return {o.x + x0, o.y + y0, x1 - x0, y1 - y0};
 }
 
-GtInfo gt_info(const GtObject& object, const DepthImage& depth) {
-  const std::size_t n = static_cast<std::size_t>(depth.width) * static_cast<std::size_t>(depth.height);
-  require_input(object.mask.size() == n && object.visible.size() == n, "bop: a mask does not match the depth image's size");
+GtInfo gt_info(const GtObject& o, const DepthImage& depth) {
+  const std::size_t n = static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height);
+  require_input(o.mask.size() == n && o.visible.size() == n && o.x >= 0 && o.y >= 0 && o.x + o.width <= depth.width &&
+                    o.y + o.height <= depth.height,
+                "bop: an object's window does not fit the depth image");
   GtInfo info;
-  for (std::size_t p = 0; p < n; ++p) {
-    if (object.mask[p] != 0) {
-      ++info.px_count_all;
-      if (std::isfinite(depth.depth[p])) ++info.px_count_valid;
+  for (int v = 0; v < o.height; ++v)
+    for (int u = 0; u < o.width; ++u) {
+      const std::size_t p = static_cast<std::size_t>(v) * static_cast<std::size_t>(o.width) + static_cast<std::size_t>(u);
+      if (o.mask[p] != 0) {
+        ++info.px_count_all;
+        if (depth.valid(o.x + u, o.y + v)) ++info.px_count_valid;
+      }
+      if (o.visible[p] != 0) ++info.px_count_visib;
     }
-    if (object.visible[p] != 0) ++info.px_count_visib;
-  }
   info.visib_fract =
       info.px_count_all > 0 ? static_cast<double>(info.px_count_visib) / static_cast<double>(info.px_count_all) : 0.0;
   // BOP gives both boxes only for objects with a visible pixel.
   if (info.px_count_visib > 0) {
-    info.bbox_obj = bbox_of(object.mask, depth.width, depth.height);
-    info.bbox_visib = bbox_of(object.visible, depth.width, depth.height);
+    info.bbox_obj = bbox_of(o, o.mask);
+    info.bbox_visib = bbox_of(o, o.visible);
   }
   return info;
 }
 
-std::vector<std::uint8_t> label_mask(const LabelImage& labels, std::uint16_t label) {
-  std::vector<std::uint8_t> mask(labels.label.size());
-  for (std::size_t p = 0; p < mask.size(); ++p) mask[p] = labels.label[p] == label ? 1 : 0;
+std::vector<std::uint8_t> label_mask(const LabelImage& labels, std::uint16_t label, const GtObject& o) {
+  std::vector<std::uint8_t> mask(static_cast<std::size_t>(o.width) * static_cast<std::size_t>(o.height));
+  for (int v = 0; v < o.height; ++v)
+    for (int u = 0; u < o.width; ++u)
+      mask[static_cast<std::size_t>(v) * static_cast<std::size_t>(o.width) + static_cast<std::size_t>(u)] =
+          labels.at(o.x + u, o.y + v) == label ? 1 : 0;
   return mask;
 }
 
@@ -209,23 +246,80 @@ std::filesystem::path scene_dir(const std::filesystem::path& dataset_dir, long l
   return dataset_dir / "test" / id6(scene_id);
 }
 
+struct SceneWriter::Files {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::deque<std::function<void()>> queue;
+  std::exception_ptr failure;  // the first failed write; later work is dropped
+  bool busy = false, stop = false;
+  std::thread thread;
+
+  Files() : thread([this] { run(); }) {}
+  ~Files() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+      queue.clear();  // after commit() nothing is left; without it the scene is dropped anyway
+    }
+    changed.notify_all();
+    thread.join();
+  }
+  void run() {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      changed.wait(lock, [&] { return stop || !queue.empty(); });
+      if (queue.empty()) return;  // stopped with nothing left
+      std::function<void()> work = std::move(queue.front());
+      queue.pop_front();
+      busy = true;
+      lock.unlock();
+      std::exception_ptr error;
+      try {
+        work();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      lock.lock();
+      busy = false;
+      if (error && !failure) failure = error;
+      if (failure) queue.clear();
+      changed.notify_all();
+    }
+  }
+  /// Queues `work` once fewer than two are waiting; throws the first failure so far.
+  void push(std::function<void()> work) {
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait(lock, [&] { return failure || queue.size() < 2; });
+    if (failure) std::rethrow_exception(failure);
+    queue.push_back(std::move(work));
+    changed.notify_all();
+  }
+  /// Waits until everything queued is written; throws the first failure.
+  void drain() {
+    std::unique_lock<std::mutex> lock(mutex);
+    changed.wait(lock, [&] { return failure || (queue.empty() && !busy); });
+    if (failure) std::rethrow_exception(failure);
+  }
+};
+
 SceneWriter::SceneWriter(std::filesystem::path scene_dir, int scene_id) : dir_(std::move(scene_dir)), scene_id_(scene_id) {
   tmp_ = dir_.parent_path() / ("." + dir_.filename().string() + ".tmp" + std::to_string(::getpid()));
   std::error_code ec;
   std::filesystem::remove_all(tmp_, ec);
   for (const char* sub : {"depth", "mask", "mask_visib"}) make_dirs(tmp_ / sub);
+  files_ = std::make_unique<Files>();
 }
 
 SceneWriter::~SceneWriter() {
+  files_.reset();  // finishes or drops what is queued, then stops the thread
   if (committed_) return;
   std::error_code ec;
   std::filesystem::remove_all(tmp_, ec);
 }
 
-void SceneWriter::add_image(int im_id, const Camera& camera, const DepthImage& depth, const std::vector<GtObject>& objects,
+void SceneWriter::add_image(int im_id, const Camera& camera, const DepthImage& depth, std::vector<GtObject> objects,
                             const std::vector<DetectedObject>& detected, Json extension) {
   const std::string im = id6(im_id);
-  checked([&] { write_depth_png(depth, tmp_ / "depth" / (im + ".png"), kDepthScale); });
   const CameraIntrinsics& K = camera.intrinsics;
   const Pose X_CW = camera.X_WC.inverse();
   camera_[std::to_string(im_id)] = Json{{"cam_K", Json::array({K.fx, 0.0, K.cx, 0.0, K.fy, K.cy, 0.0, 0.0, 1.0})},
@@ -233,9 +327,7 @@ void SceneWriter::add_image(int im_id, const Camera& camera, const DepthImage& d
                                         {"cam_t_w2c", translation_mm_json(X_CW.translation())},
                                         {"depth_scale", kDepthScale}};
   Json gt = Json::array(), info = Json::array();
-  std::vector<std::uint8_t> scratch;
-  for (std::size_t g = 0; g < objects.size(); ++g) {
-    const GtObject& o = objects[g];
+  for (const GtObject& o : objects) {
     gt.push_back(Json{{"cam_R_m2c", rotation_json(o.X_CO.linear())},
                       {"cam_t_m2c", translation_mm_json(o.X_CO.translation())},
                       {"obj_id", o.obj_id}});
@@ -246,10 +338,17 @@ void SceneWriter::add_image(int im_id, const Camera& camera, const DepthImage& d
                         {"px_count_valid", s.px_count_valid},
                         {"px_count_visib", s.px_count_visib},
                         {"visib_fract", s.visib_fract}});
-    const std::string name = im + "_" + id6(static_cast<long long>(g)) + ".png";
-    write_mask_png(o.mask, depth.width, depth.height, scratch, tmp_ / "mask" / name);
-    write_mask_png(o.visible, depth.width, depth.height, scratch, tmp_ / "mask_visib" / name);
   }
+  // The files: on the writer's thread, from copies (the caller reuses its buffers).
+  files_->push([dir = tmp_, im, depth, objects = std::move(objects)] {
+    checked([&] { write_depth_png(depth, dir / "depth" / (im + ".png"), kDepthScale); });
+    std::vector<std::uint8_t> scratch;
+    for (std::size_t g = 0; g < objects.size(); ++g) {
+      const std::string name = im + "_" + id6(static_cast<long long>(g)) + ".png";
+      write_mask_png(objects[g], objects[g].mask, depth.width, depth.height, scratch, dir / "mask" / name);
+      write_mask_png(objects[g], objects[g].visible, depth.width, depth.height, scratch, dir / "mask_visib" / name);
+    }
+  });
   gt_[std::to_string(im_id)] = gt;
   info_[std::to_string(im_id)] = info;
   for (const auto& d : detected)
@@ -259,6 +358,7 @@ void SceneWriter::add_image(int im_id, const Camera& camera, const DepthImage& d
 }
 
 void SceneWriter::commit(const Json& scene_extension) {
+  files_->drain();
   write_text(tmp_ / "scene_camera.json", json_text(camera_));
   write_text(tmp_ / "scene_gt.json", json_text(gt_));
   write_text(tmp_ / "scene_gt_info.json", json_text(info_));

@@ -37,18 +37,19 @@ std::vector<recognition::GroundTruthObject> SensorView::ground_truth(const Frame
 std::vector<bop::GtObject> SensorView::bop_objects(const Frame& frame, const WorldSnapshot& view) const {
   const std::vector<Silhouette> alone = range_finder_.silhouettes(view.instances, X_WC_);
   const Pose X_CW = X_WC_.inverse();
-  const int width = frame.label.width, height = frame.label.height;
   std::vector<bop::GtObject> objects(view.instances.size());
   for (std::size_t i = 0; i < view.instances.size(); ++i) {
     bop::GtObject& o = objects[i];
     o.obj_id = view.model[i] + 1;
     o.X_CO = X_CW * view.instances[i].X_WO;
-    o.visible = bop::label_mask(frame.label, static_cast<std::uint16_t>(view.instances[i].label));
-    o.mask.assign(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
     const Silhouette& s = alone[i];
-    for (int v = 0; v < s.height; ++v)
-      std::copy_n(&s.covered[static_cast<std::size_t>(v) * static_cast<std::size_t>(s.width)], s.width,
-                  &o.mask[static_cast<std::size_t>(s.y + v) * static_cast<std::size_t>(width) + static_cast<std::size_t>(s.x)]);
+    o.x = s.x;
+    o.y = s.y;
+    o.width = s.width;
+    o.height = s.height;
+    o.mask = s.covered;
+    // Where the object is visible it is the nearest surface, so inside its lone render's window.
+    o.visible = bop::label_mask(frame.label, static_cast<std::uint16_t>(view.instances[i].label), o);
   }
   return objects;
 }

@@ -203,10 +203,12 @@ TrialOutput run_trial(const TrialContext& context, std::uint64_t seed, std::uint
     // and (as binpick's extension) this frame's pick and the binpick ids of the ground truth.
     const auto export_frame = [&](const Json& pick) {
       if (!bop_scene) return;
+      const auto started = std::chrono::steady_clock::now();
       Json ids = Json::array();
       for (const auto& instance : view.instances) ids.push_back(instance.label - 1);
       bop_scene->add_image(frame_index, camera, depth, sensor.bop_objects(frame, view), rec.detected,
                            Json{{"objects", ids}, {"pick", pick}});
+      t["bop_ms"] = ms_since(started);
     };
 
     Json pick;

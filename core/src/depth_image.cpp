@@ -36,8 +36,9 @@ void write_depth_png(const DepthImage& image, const std::filesystem::path& path,
     const float d = image.depth[i];
     if (!std::isfinite(d) || d <= 0) continue;
     const double units = std::round(d * 1000.0 / depth_scale_mm);
-    require_input(units <= 65535.0, path.string() + ": depth " + std::to_string(d) +
-                                        " m does not fit in 16 bits at depth_scale " + std::to_string(depth_scale_mm) + " mm");
+    if (units > 65535.0)  // the message is built only when it is needed: this loop runs per pixel
+      throw InputError(path.string() + ": depth " + std::to_string(d) + " m does not fit in 16 bits at depth_scale " +
+                       std::to_string(depth_scale_mm) + " mm");
     pixels[i] = static_cast<std::uint16_t>(std::max(1.0, units));
   }
   write_png_gray16(image.width, image.height, pixels, path);

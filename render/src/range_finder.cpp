@@ -96,6 +96,19 @@ struct RangeFinder::Impl {
   mutable std::unordered_map<AloneKey, Silhouette, AloneKeyHash> alone_masks;
   static constexpr std::size_t kMaxAloneMasks = 512;
 
+  /// Keeps the silhouette of a lone render of `rect` (window depth z, empty = nothing drawn).
+  std::unordered_map<AloneKey, Silhouette, AloneKeyHash>::iterator remember_silhouette(const AloneKey& key,
+                                                                                       const render_detail::PixelRect& rect,
+                                                                                       const std::vector<float>& z) const {
+    Silhouette s;
+    if (!z.empty()) {
+      s = Silhouette{rect.x, rect.y, rect.width, rect.height, std::vector<std::uint8_t>(z.size())};
+      for (std::size_t p = 0; p < z.size(); ++p) s.covered[p] = z[p] < 1.0f ? 1 : 0;
+    }
+    if (alone_masks.size() >= kMaxAloneMasks) alone_masks.clear();
+    return alone_masks.insert_or_assign(key, std::move(s)).first;
+  }
+
   AloneKey alone_key(const DrawItem& item, const Pose& X_CW) const {
     const Pose X_CO = X_CW * item.X_WO;
     AloneKey key;
@@ -352,6 +365,7 @@ std::vector<Visibility> RangeFinder::visibility(const Frame& ideal, const std::v
         std::vector<float>& z = impl_->lone_z;
         impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);
         for (const float d : z) count += (d < 1.0f) ? 1 : 0;
+        impl_->remember_silhouette(key, rect, z);  // so silhouettes() of this frame need not draw it again
       }
       if (impl_->alone_pixels.size() >= Impl::kMaxAloneEntries) impl_->alone_pixels.clear();
       cached = impl_->alone_pixels.emplace(key, count).first;
@@ -373,16 +387,11 @@ std::vector<Silhouette> RangeFinder::silhouettes(const std::vector<RenderInstanc
     const Impl::AloneKey key = impl_->alone_key(items[i], X_CW);
     auto cached = impl_->alone_masks.find(key);
     if (cached == impl_->alone_masks.end()) {
-      Silhouette s;
       const auto rect = screen_bounds(impl_->boxes[static_cast<std::size_t>(items[i].mesh)], X_CW * items[i].X_WO, impl_->K);
-      if (rect.width > 0 && rect.height > 0) {  // else entirely outside the image
-        std::vector<float>& z = impl_->lone_z;
-        impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);
-        s = Silhouette{rect.x, rect.y, rect.width, rect.height, std::vector<std::uint8_t>(z.size())};
-        for (std::size_t p = 0; p < z.size(); ++p) s.covered[p] = z[p] < 1.0f ? 1 : 0;
-      }
-      if (impl_->alone_masks.size() >= Impl::kMaxAloneMasks) impl_->alone_masks.clear();
-      cached = impl_->alone_masks.emplace(key, std::move(s)).first;
+      std::vector<float>& z = impl_->lone_z;
+      z.clear();
+      if (rect.width > 0 && rect.height > 0) impl_->gl->draw_depth(impl_->K, X_WC, {items[i]}, rect, z);  // else outside the image
+      cached = impl_->remember_silhouette(key, rect, z);
     }
     out[i] = cached->second;
   }

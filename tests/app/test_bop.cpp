@@ -78,6 +78,8 @@ struct HandScene {
     X_WO.translation() = Eigen::Vector3d(0.01, 0.02, 0.03);
     object.obj_id = 2;
     object.X_CO = camera.X_WC.inverse() * X_WO;
+    object.width = 8;  // the window is the whole image here; the edge cases below use smaller ones
+    object.height = 6;
     object.mask.assign(48, 0);
     object.visible.assign(48, 0);
     for (int v = 0; v < 6; ++v)
@@ -184,26 +186,38 @@ TEST(BopFields, HandCheckedScene) {
 }
 
 TEST(BopFields, BoxesAndCountsOfEdgeCases) {
+  // A 4x3 window at (10, 20) of a 16x24 image.
+  bop::GtObject o;
+  o.x = 10;
+  o.y = 20;
+  o.width = 4;
+  o.height = 3;
   std::vector<std::uint8_t> one(12, 0);
-  one[1 * 4 + 3] = 1;  // a single pixel: w = h = 0
-  EXPECT_EQ(bop::bbox_of(one, 4, 3), (std::array<int, 4>{3, 1, 0, 0}));
-  EXPECT_EQ(bop::bbox_of(std::vector<std::uint8_t>(12, 0), 4, 3), (std::array<int, 4>{-1, -1, -1, -1}));
+  one[1 * 4 + 3] = 1;  // a single pixel, image (13, 21): w = h = 0
+  EXPECT_EQ(bop::bbox_of(o, one), (std::array<int, 4>{13, 21, 0, 0}));
+  EXPECT_EQ(bop::bbox_of(o, std::vector<std::uint8_t>(12, 0)), (std::array<int, 4>{-1, -1, -1, -1}));
   // Hidden entirely: counts kept, both boxes -1 (BOP gives boxes only with a visible pixel).
-  bop::GtObject hidden;
-  hidden.mask = one;
-  hidden.visible.assign(12, 0);
-  const bop::GtInfo i = bop::gt_info(hidden, DepthImage(4, 3));
+  o.mask = one;
+  o.visible.assign(12, 0);
+  DepthImage depth(16, 24);
+  const bop::GtInfo i = bop::gt_info(o, depth);
   EXPECT_EQ(i.px_count_all, 1);
   EXPECT_EQ(i.px_count_valid, 0);
   EXPECT_EQ(i.px_count_visib, 0);
   EXPECT_EQ(i.visib_fract, 0.0);
   EXPECT_EQ(i.bbox_obj, (std::array<int, 4>{-1, -1, -1, -1}));
-  LabelImage labels(4, 3);
-  labels.label[5] = 3;
-  labels.label[6] = 4;
-  const auto m = bop::label_mask(labels, 3);
+  depth.at(13, 21) = 0.5f;  // the depth image is read at image coordinates, not window ones
+  EXPECT_EQ(bop::gt_info(o, depth).px_count_valid, 1);
+  o.x = 13;  // a window reaching past the image is an error, not a wrong count
+  EXPECT_THROW((void)bop::gt_info(o, depth), InputError);
+  o.x = 10;
+  LabelImage labels(16, 24);
+  labels.label[21 * 16 + 11] = 3;  // inside the window, window pixel (1, 1)
+  labels.label[21 * 16 + 12] = 4;
+  labels.label[0] = 3;  // outside it
+  const auto m = bop::label_mask(labels, 3, o);
   EXPECT_EQ(std::count(m.begin(), m.end(), 1), 1);
-  EXPECT_EQ(m[5], 1);
+  EXPECT_EQ(m[1 * 4 + 1], 1);
 }
 
 TEST(BopFields, UncommittedSceneLeavesNothing) {

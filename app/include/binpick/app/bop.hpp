@@ -26,6 +26,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,12 +43,15 @@ class WriteError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// One ground-truth object of one image.
+/// One ground-truth object of one image. Its pixels are kept in a window of the image that holds
+/// all of them (most of an image is not the object).
 struct GtObject {
   int obj_id = 1;                     ///< BOP object id
   Pose X_CO = Pose::Identity();       ///< model in camera, metres
-  std::vector<std::uint8_t> mask;     ///< silhouette alone, width*height, 1 = covered
-  std::vector<std::uint8_t> visible;  ///< visible pixels, width*height, 1 = visible
+  int x = 0, y = 0;                   ///< the window's top-left pixel
+  int width = 0, height = 0;          ///< the window's size (0 = outside the image)
+  std::vector<std::uint8_t> mask;     ///< silhouette alone, row-major over the window, 1 = covered
+  std::vector<std::uint8_t> visible;  ///< visible pixels, row-major over the window, 1 = visible
 };
 
 /// BOP's per-object statistics of one image (scene_gt_info.json).
@@ -60,13 +64,13 @@ struct GtInfo {
   double visib_fract = 0.0;
 };
 
-/// [x, y, w, h] of the set pixels of a width*height mask (BOP: w = x_max - x_min), or all -1.
-std::array<int, 4> bbox_of(const std::vector<std::uint8_t>& mask, int width, int height);
-/// The statistics of `object` in an image with sensed `depth` (its size gives the mask size).
+/// [x, y, w, h] in image pixels of the set pixels of a window's mask (BOP: w = x_max - x_min), or all -1.
+std::array<int, 4> bbox_of(const GtObject& window, const std::vector<std::uint8_t>& mask);
+/// The statistics of `object` in an image with sensed `depth`.
 GtInfo gt_info(const GtObject& object, const DepthImage& depth);
 
-/// Visible pixels of label `label` in a label image, width*height, 1 = visible.
-std::vector<std::uint8_t> label_mask(const LabelImage& labels, std::uint16_t label);
+/// The pixels of `object`'s window that carry `label` in a label image, row-major over the window.
+std::vector<std::uint8_t> label_mask(const LabelImage& labels, std::uint16_t label, const GtObject& window);
 
 /// The JSON forms BOP uses: 9 numbers row-major, 3 numbers in mm.
 Json rotation_json(const Eigen::Matrix3d& R);
@@ -90,6 +94,10 @@ Json model_info_json(const ObjectModel& model);
 /// One BOP scene, written image by image into a temporary folder beside `scene_dir` and renamed
 /// to it by commit() (replacing what was there); dropped uncommitted, it leaves nothing behind.
 /// Every write is checked: a failure throws WriteError naming the file.
+///
+/// The image files (depth PNG compression above all) are written by a thread of the writer's own
+/// while the caller goes on with its next frame; at most two images wait for it. A failed write
+/// shows at the next add_image() or at commit().
 class SceneWriter {
  public:
   SceneWriter(std::filesystem::path scene_dir, int scene_id);
@@ -100,7 +108,7 @@ class SceneWriter {
   /// Writes depth/ and the masks of image `im_id` and keeps its camera, ground truth and statistics.
   /// `detected` (poses in the world) go to the results CSV with -1 as time; `extension` (any
   /// JSON, e.g. the frame's pick) to scene_binpick.json.
-  void add_image(int im_id, const Camera& camera, const DepthImage& depth, const std::vector<GtObject>& objects,
+  void add_image(int im_id, const Camera& camera, const DepthImage& depth, std::vector<GtObject> objects,
                  const std::vector<DetectedObject>& detected, Json extension);
   /// Writes scene_camera.json, scene_gt.json, scene_gt_info.json, scene_binpick.json and
   /// scene_binpick_results.csv, then renames the folder into place.
@@ -108,6 +116,8 @@ class SceneWriter {
   [[nodiscard]] int images() const { return images_; }
 
  private:
+  struct Files;  // the thread that writes the image files
+  std::unique_ptr<Files> files_;
   std::filesystem::path dir_, tmp_;
   int scene_id_;
   int images_ = 0;
