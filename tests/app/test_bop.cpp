@@ -18,6 +18,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <set>
 #include <sstream>
 
 namespace binpick::app {
@@ -389,6 +390,51 @@ TEST(BopExport, WriteErrorNamesTheFile) {
   std::ofstream(dataset / "test") << "a file where the scenes go";
   EXPECT_EQ(run({"render", kTiny, "--bop", dataset.string()}), 1);
   EXPECT_EQ(last_stderr().rfind("binpick: runtime failure: " + (dataset / "test").string(), 0), 0u) << last_stderr();
+}
+
+// A full disk under the export (a small tmpfs): the batch stops with exit 1 naming the file, every
+// trial in the log has its whole scene on disk and no other scene or temporary folder is there;
+// with room again, --resume completes the batch and its export.
+TEST(BopExport, FullDiskStopsAndResumes) {
+  const fs::path mnt = fs::temp_directory_path() / "binpick_bop_full_disk";
+  ::umount2(mnt.c_str(), MNT_DETACH);  // left mounted by an earlier run that died
+  fs::remove_all(mnt);
+  fs::create_directories(mnt);
+  if (::geteuid() != 0 || ::mount("binpick_test", mnt.c_str(), "tmpfs", 0, "size=320k") != 0)
+    GTEST_SKIP() << "cannot mount a tmpfs at " << mnt << " (needs root and CAP_SYS_ADMIN): the full-disk case is untested here";
+  struct Unmount {
+    fs::path at;
+    ~Unmount() { ::umount(at.c_str()); }
+  } unmount{mnt};
+  const fs::path out = fresh_dir("full_disk_out"), dataset = mnt / "bop";
+  // A tiny trial's scene is ~250 kB: the first fits, the third does not.
+  const std::vector<std::string> args = {"trials", kTiny, "--trials", "3", "--seed", "11", "--out", out.string(), "--bop",
+                                         dataset.string()};
+  ASSERT_EQ(run(args), 1) << last_stderr();
+  const std::string err = last_stderr();
+  const std::string tail = err.substr(err.rfind('\n', err.size() - 2) + 1);
+  EXPECT_EQ(tail.rfind("binpick: runtime failure: " + dataset.string() + "/", 0), 0u) << err;
+  EXPECT_TRUE(tail.find(": write failed (") != std::string::npos || tail.find(": cannot write (") != std::string::npos ||
+              tail.find(": cannot create folder (") != std::string::npos)
+      << err;
+  std::set<std::string> logged;
+  std::istringstream log(read_text_file(out / "trials.jsonl"));
+  for (std::string line; std::getline(log, line);) {
+    const Json record = Json::parse(line);
+    const fs::path scene = bop::scene_dir(dataset, record["trial"].get<long long>());
+    logged.insert(scene.filename().string());
+    EXPECT_EQ(read_json(scene / "scene_gt.json").size(), record["picks"].size()) << scene;
+  }
+  EXPECT_LT(logged.size(), 3u);
+  std::set<std::string> on_disk;
+  for (const auto& e : fs::directory_iterator(dataset / "test")) on_disk.insert(e.path().filename().string());
+  EXPECT_EQ(on_disk, logged) << "a scene on disk that the log does not have, or a temporary folder left";
+
+  ASSERT_EQ(::mount("binpick_test", mnt.c_str(), "tmpfs", MS_REMOUNT, "size=4m"), 0);
+  std::vector<std::string> resume = args;
+  resume.push_back("--resume");
+  ASSERT_EQ(run(resume), 0) << last_stderr();
+  for (long long i = 0; i < 3; ++i) EXPECT_TRUE(fs::exists(bop::scene_dir(dataset, i) / "scene_gt_info.json")) << i;
 }
 
 }  // namespace
