@@ -250,6 +250,44 @@ TEST(RangeFinder, UnoccludedCountsMatchAFullRenderOfTheObjectAlone) {
   EXPECT_EQ(vis[3].fraction, 0.0);
 }
 
+TEST(RangeFinder, SilhouettesAreTheFullRendersOfEachObjectAlone) {
+  // Pixel for pixel what a full-image render of the object alone covers, whether or not
+  // visibility() has drawn it before; the visible pixels of each label lie inside.
+  RangeFinder rf(default_intrinsics(), BinParams{});
+  const int box = rf.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  const Pose X_WC = camera_above(1.0);
+  const std::vector<RenderInstance> inst = {{box, 1, pose_from_xyz_rpy({0.33, 0.0, 0.1}, {0.2, 0.1, 0.3})},
+                                            {box, 2, pose_from_xyz_rpy({0.3, 0.02, 0.13}, {1.0, 0.2, 0.0})},
+                                            {box, 3, pose_from_xyz_rpy({2.0, 0.0, 0.1}, {0, 0, 0})}};
+  const Frame scene = rf.render(inst, X_WC);
+  RangeFinder alone(default_intrinsics(), BinParams{});
+  alone.set_draw_bin(false);
+  const int box2 = alone.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+  for (const bool after_visibility : {false, true}) {
+    if (after_visibility) (void)rf.visibility(scene, inst, X_WC);
+    RangeFinder fresh(default_intrinsics(), BinParams{});
+    RangeFinder& r = after_visibility ? rf : fresh;
+    if (!after_visibility) (void)fresh.add_mesh(make_box_mesh({0.05, 0.03, 0.02}));
+    const auto s = r.silhouettes(inst, X_WC);
+    ASSERT_EQ(s.size(), inst.size());
+    for (std::size_t i = 0; i < inst.size(); ++i) {
+      const Frame f = alone.render({{box2, inst[i].label, inst[i].X_WO}}, X_WC);
+      std::size_t differ = 0, visible_outside = 0, covered = 0;
+      for (int v = 0; v < f.label.height; ++v)
+        for (int u = 0; u < f.label.width; ++u) {
+          const bool want = f.label.at(u, v) == inst[i].label;
+          differ += want != s[i].at(u, v);
+          covered += s[i].at(u, v);
+          visible_outside += scene.label.at(u, v) == inst[i].label && !s[i].at(u, v);
+        }
+      EXPECT_EQ(differ, 0u) << "instance " << i << (after_visibility ? " after visibility()" : "");
+      EXPECT_EQ(visible_outside, 0u) << "instance " << i;
+      if (i < 2) EXPECT_GT(covered, 0u);
+    }
+    EXPECT_EQ(s[2].width * s[2].height, 0) << "outside the field of view: an empty window";
+  }
+}
+
 TEST(RangeFinder, RememberedUnoccludedCountsFollowMovedObjectsAndCameras) {
   // Counts of unmoved objects are remembered between calls; a moved object or camera must get the
   // count of a fresh range finder, never the stale one.
