@@ -84,10 +84,11 @@ int run_cli(int argc, char** argv) {
 
   RecognizeCommand rec_cmd;
   auto* recognize = cli.add_subcommand("recognize", "Recognize objects in a depth image from disk (real-sensor path)");
-  recognize->add_option("--depth", rec_cmd.depth, "16-bit depth PNG (BOP depth_scale) or ASCII PLY cloud (camera frame)")
-      ->required();
-  recognize->add_option("--camera", rec_cmd.camera, "camera JSON (fx, fy, cx, cy, width, height, depth_scale[, X_WC])")
-      ->required();
+  recognize->add_option("--depth", rec_cmd.depth, "16-bit depth PNG (BOP depth_scale) or ASCII PLY cloud (camera frame)");
+  recognize->add_option("--camera", rec_cmd.camera, "camera JSON (fx, fy, cx, cy, width, height, depth_scale[, X_WC])");
+  recognize->add_option("--bop", rec_cmd.bop, "BOP dataset folder: every image of --split (instead of --depth/--camera)");
+  recognize->add_option("--split", rec_cmd.split, "BOP split folder (default test)");
+  recognize->add_option("--bop-scene", rec_cmd.bop_scene, "only this BOP scene id");
   recognize->add_option("--model", rec_cmd.models, "model file(s) (YAML)")->required();
   recognize->add_option("--gt", rec_cmd.gt, "ground truth JSON to evaluate against");
   recognize->add_option("--scene", rec_cmd.scene, "scene YAML whose recognition parameters to use");
@@ -189,7 +190,11 @@ int run_cli(int argc, char** argv) {
       if (max_grasps_opt->count() > 0) model_cmd.max_grasps = max_grasps;
       return run_model_command(model_cmd);
     }
-    if (recognize->parsed()) return run_recognize_command(rec_cmd);
+    if (recognize->parsed()) {
+      if (!rec_cmd.bop.empty()) return run_recognize_bop_command(rec_cmd);
+      require_input(!rec_cmd.depth.empty() && !rec_cmd.camera.empty(), "recognize: expected --depth and --camera, or --bop");
+      return run_recognize_command(rec_cmd);
+    }
     if (merge->parsed()) return run_merge_command(merge_cmd);
 #ifdef BINPICK_WITH_SIM
     if (render->parsed()) {

@@ -1,6 +1,7 @@
 // Subcommands that need no simulator: validate, model, recognize (the real-sensor path), merge.
 #include "binpick/app/commands.hpp"
 
+#include "binpick/app/bop.hpp"
 #include "binpick/app/images.hpp"
 #include "binpick/core/error.hpp"
 #include "binpick/core/file_util.hpp"
@@ -9,14 +10,17 @@
 #include "binpick/core/model_io.hpp"
 #include "binpick/core/model_recognizability.hpp"
 #include "binpick/planning/environment.hpp"
+#include "binpick/recognition/evaluate.hpp"
 #include "binpick/recognition/recognize.hpp"
 #include "evaluation.hpp"
 #include "json_util.hpp"
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <map>
 #include <optional>
 
 namespace binpick::app {
@@ -167,6 +171,139 @@ int run_recognize_command(const RecognizeCommand& command) {
     write_overlay_png(dir / "overlay.png", depth, camera.camera, objects_only, result, nullptr);
     write_hough_png(dir / "hough.png", result.hough);
     std::printf("wrote %s/{detections.json, overlay.png, hough.png}\n", dir.string().c_str());
+  }
+  return 0;
+}
+
+namespace {
+
+/// n numbers of a BOP JSON array, or an InputError naming the file and key.
+std::vector<double> bop_numbers(const Json& j, const char* key, std::size_t n, const std::string& where) {
+  require_input(j.contains(key) && j[key].is_array() && j[key].size() == n, where + ": expected " + key + " with " +
+                                                                                  std::to_string(n) + " numbers");
+  std::vector<double> v;
+  for (const auto& x : j[key]) {
+    require_input(x.is_number(), where + ": " + key + ": expected numbers");
+    v.push_back(x.get<double>());
+  }
+  return v;
+}
+
+Pose bop_pose(const Json& j, const char* R_key, const char* t_key, const std::string& where) {
+  const auto R = bop_numbers(j, R_key, 9, where), t = bop_numbers(j, t_key, 3, where);
+  Pose X = Pose::Identity();
+  for (int k = 0; k < 9; ++k) X.linear()(k / 3, k % 3) = R[static_cast<std::size_t>(k)];
+  X.translation() = Eigen::Vector3d(t[0], t[1], t[2]) / 1000.0;
+  return X;
+}
+
+/// The keys of a BOP per-image JSON object, as image ids in numeric order.
+std::vector<int> image_ids(const Json& j, const std::string& where) {
+  require_input(j.is_object(), where + ": expected an object keyed by image id");
+  std::vector<int> ids;
+  for (const auto& [key, value] : j.items()) {
+    require_input(!key.empty() && std::all_of(key.begin(), key.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }),
+                  where + ": expected image ids as keys, got '" + key + "'");
+    ids.push_back(std::stoi(key));
+  }
+  std::sort(ids.begin(), ids.end());
+  return ids;
+}
+
+}  // namespace
+
+int run_recognize_bop_command(const RecognizeCommand& command) {
+  const std::filesystem::path split = std::filesystem::path(command.bop) / command.split;
+  require_input(std::filesystem::is_directory(split), split.string() + ": no such BOP split folder");
+  require_input(!command.models.empty(), "recognize --bop: expected --model M.yaml (model k poses obj_id k + 1)");
+  std::vector<ObjectModel> models;
+  // A model named obj_NNNNNN (binpick model's default name for BOP's obj_NNNNNN.ply) poses obj_id
+  // NNNNNN; any other the obj_id of its position (1, 2, ...), as the export numbers them.
+  std::vector<int> obj_ids;
+  std::map<int, int> model_of_obj;
+  for (const auto& m : command.models) {
+    models.push_back(load_model(m));
+    const std::string& name = models.back().name;
+    int id = static_cast<int>(models.size());
+    if (name.size() == 10 && name.rfind("obj_", 0) == 0 &&
+        std::all_of(name.begin() + 4, name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      id = std::stoi(name.substr(4));
+    require_input(model_of_obj.emplace(id, static_cast<int>(models.size()) - 1).second,
+                  m + ": a second model for obj_id " + std::to_string(id));
+    obj_ids.push_back(id);
+  }
+  const RecognitionParams params = command.scene.empty() ? RecognitionParams{} : load_scene(command.scene).recognition;
+  std::vector<std::pair<int, std::filesystem::path>> scenes;
+  for (const auto& e : std::filesystem::directory_iterator(split)) {
+    const std::string name = e.path().filename().string();
+    if (!e.is_directory() || name.empty() || !std::all_of(name.begin(), name.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+      continue;
+    const int id = std::stoi(name);
+    if (!command.bop_scene || *command.bop_scene == id) scenes.emplace_back(id, e.path());
+  }
+  std::sort(scenes.begin(), scenes.end());
+  require_input(!scenes.empty(), split.string() + ": no scene folder" +
+                                     (command.bop_scene ? " " + std::to_string(*command.bop_scene) : std::string()));
+  std::string csv = std::string(bop::kResultsHeader) + "\n";
+  long long images = 0, detections = 0, gt_objects = 0, visible = 0, visible_correct = 0, correct = 0;
+  bool with_gt = false;
+  for (const auto& [scene_id, dir] : scenes) {
+    const std::string cam_path = (dir / "scene_camera.json").string();
+    const Json cams = Json::parse(read_text_file(cam_path), nullptr, false);
+    require_input(!cams.is_discarded(), cam_path + ": not valid JSON");
+    Json gts, infos;
+    if (std::filesystem::exists(dir / "scene_gt.json")) {
+      gts = Json::parse(read_text_file(dir / "scene_gt.json"), nullptr, false);
+      require_input(gts.is_object(), (dir / "scene_gt.json").string() + ": expected an object keyed by image id");
+      if (std::filesystem::exists(dir / "scene_gt_info.json")) infos = Json::parse(read_text_file(dir / "scene_gt_info.json"), nullptr, false);
+      with_gt = true;
+    }
+    for (const int im : image_ids(cams, cam_path)) {
+      const std::string key = std::to_string(im), where = cam_path + ": image " + key;
+      const Json& c = cams[key];
+      const auto K = bop_numbers(c, "cam_K", 9, where);
+      require_input(c.contains("depth_scale") && c["depth_scale"].is_number(), where + ": expected depth_scale");
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", im);
+      const DepthImage depth = read_depth_png(dir / "depth" / name, c["depth_scale"].get<double>());
+      Camera camera;
+      camera.intrinsics = CameraIntrinsics{depth.width, depth.height, K[0], K[4], K[2], K[5]};
+      camera.intrinsics.validate(where + ": cam_K");
+      if (c.contains("cam_R_w2c")) camera.X_WC = bop_pose(c, "cam_R_w2c", "cam_t_w2c", where).inverse();
+      const recognition::RecognitionResult result = recognition::recognize(models, depth, camera, params);
+      const Pose X_CW = camera.X_WC.inverse();
+      for (const auto& d : result.detected)
+        csv += bop::result_line(scene_id, im, obj_ids[static_cast<std::size_t>(d.model)], d.score, X_CW * d.X_WO, result.stats.total_ms / 1000.0) + "\n";
+      ++images;
+      detections += static_cast<long long>(result.detected.size());
+      if (gts.is_object() && gts.contains(key)) {
+        std::vector<recognition::GroundTruthObject> truth;
+        for (std::size_t g = 0; g < gts[key].size(); ++g) {
+          const Json& o = gts[key][g];
+          const auto model = model_of_obj.find(o.value("obj_id", 0));
+          if (model == model_of_obj.end()) continue;  // an object no model poses
+          double visib = 1.0;
+          if (infos.is_object() && infos.contains(key) && g < infos[key].size()) visib = infos[key][g].value("visib_fract", 1.0);
+          truth.push_back({static_cast<int>(g), model->second, camera.X_WC * bop_pose(o, "cam_R_m2c", "cam_t_m2c", where + " gt"), visib});
+        }
+        const auto e = recognition::evaluate(models, result, truth);
+        gt_objects += static_cast<long long>(truth.size());
+        visible += e.visible_objects;
+        visible_correct += e.visible_correct;
+        correct += e.correct;
+      }
+    }
+  }
+  std::printf("%lld images of %zu scenes: %lld detections\n", images, scenes.size(), detections);
+  if (with_gt)
+    std::printf("evaluation: %lld of %lld visible objects found (recall %.2f), %lld of %lld detections correct (precision %.2f), %lld ground-truth objects\n",
+                visible_correct, visible, visible > 0 ? static_cast<double>(visible_correct) / static_cast<double>(visible) : 0.0, correct,
+                detections, detections > 0 ? static_cast<double>(correct) / static_cast<double>(detections) : 1.0, gt_objects);
+  if (!command.out.empty()) {
+    std::filesystem::create_directories(command.out);
+    const std::filesystem::path path = std::filesystem::path(command.out) / "binpick_results.csv";
+    write_atomically(path, [&](std::ostream& os) { os << csv; });
+    std::printf("wrote %s\n", path.string().c_str());
   }
   return 0;
 }

@@ -383,6 +383,89 @@ TEST(BopExport, TrialsBatchIsOneSceneAFrameAnImage) {
   EXPECT_EQ(tree(bop1), files) << "a refused batch changes nothing";
 }
 
+/// The rows of a BOP results CSV after the header, each split into its 7 fields.
+std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::istringstream is(text);
+  std::string line;
+  std::getline(is, line);
+  EXPECT_EQ(line, "scene_id,im_id,obj_id,score,R,t,time");
+  while (std::getline(is, line)) {
+    std::vector<std::string> f;
+    for (std::size_t p = 0; p <= line.size();) {
+      const std::size_t q = std::min(line.find(',', p), line.size());
+      f.push_back(line.substr(p, q - p));
+      p = q + 1;
+    }
+    EXPECT_EQ(f.size(), 7u) << line;
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+std::vector<double> numbers_of(const std::string& text) {
+  std::istringstream is(text);
+  std::vector<double> v;
+  for (double x = 0; is >> x;) v.push_back(x);
+  return v;
+}
+
+// Export, then `recognize --bop` on the export: the same detections, in the same order, as the
+// closed loop found in process. The sensor quantizes at the depth PNG's 0.1 mm step, so the
+// images read back are the images recognized (up to float rounding).
+TEST(BopExport, RoundTripGivesTheInProcessDetections) {
+  const fs::path dir = fresh_dir("roundtrip");
+  fs::create_directories(dir);
+  const fs::path scene = dir / "tiny-quantized.yaml";
+  std::ofstream(scene) << "name: tiny-quantized\nseed: 3\nobjects:\n  - model: " << BINPICK_SOURCE_DIR
+                       << "/models/casting/casting.yaml\n    count: 4\nsensor:\n  preset: ideal\n  quantization: true\n"
+                          "drop:\n  layout: heap\n  max_time: 3.0\nplanning:\n  arm: false\nloop:\n  max_attempts: 8\n";
+  const fs::path dataset = dir / "bop", out = dir / "out", rec = dir / "rec";
+  ASSERT_EQ(run({"trials", scene.string(), "--trials", "2", "--seed", "11", "--out", out.string(), "--bop", dataset.string()}), 0)
+      << last_stderr();
+  ASSERT_EQ(run({"recognize", "--bop", dataset.string(), "--model", std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.yaml",
+                 "--scene", scene.string(), "--out", rec.string()}),
+            0)
+      << last_stderr();
+  std::string exported = std::string(bop::kResultsHeader) + "\n";
+  for (long long i = 0; i < 2; ++i) {
+    const std::string part = read_text_file(bop::scene_dir(dataset, i) / "scene_binpick_results.csv");
+    exported += part.substr(part.find('\n') + 1);
+  }
+  const auto a = csv_rows(exported), b = csv_rows(read_text_file(rec / "binpick_results.csv"));
+  ASSERT_GT(a.size(), 4u);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t r = 0; r < a.size(); ++r) {
+    EXPECT_EQ(a[r][0], b[r][0]) << "row " << r;  // scene, image, object
+    EXPECT_EQ(a[r][1], b[r][1]) << "row " << r;
+    EXPECT_EQ(a[r][2], b[r][2]) << "row " << r;
+    EXPECT_NEAR(std::stod(a[r][3]), std::stod(b[r][3]), 1e-6) << "row " << r;
+    const auto Ra = numbers_of(a[r][4]), Rb = numbers_of(b[r][4]), ta = numbers_of(a[r][5]), tb = numbers_of(b[r][5]);
+    ASSERT_EQ(Ra.size(), 9u);
+    ASSERT_EQ(Rb.size(), 9u);
+    for (int k = 0; k < 9; ++k) EXPECT_NEAR(Ra[k], Rb[k], 1e-5) << "row " << r;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(ta[k], tb[k], 0.01) << "row " << r << " (mm)";
+    EXPECT_EQ(a[r][6], "-1.000000");  // in process: not timed, so the export's bytes depend on the seed only
+    EXPECT_GT(std::stod(b[r][6]), 0.0);
+  }
+}
+
+TEST(BopImport, BadDatasetIsNamed) {
+  const fs::path dataset = fresh_dir("import_bad");
+  const std::string model = std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.yaml";
+  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--model", model}), 2);
+  EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test").string() + ": no such BOP split folder\n");
+  fs::create_directories(dataset / "test" / "000003");
+  std::ofstream(dataset / "test" / "000003" / "scene_camera.json") << R"({"0": {"cam_K": [1, 0, 0], "depth_scale": 0.1}})";
+  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--model", model}), 2);
+  EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test" / "000003" / "scene_camera.json").string() +
+                               ": image 0: expected cam_K with 9 numbers\n");
+  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--bop-scene", "4", "--model", model}), 2);
+  EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test").string() + ": no scene folder 4\n");
+  EXPECT_EQ(run({"recognize", "--model", model}), 2);
+  EXPECT_EQ(last_stderr(), "binpick: error: recognize: expected --depth and --camera, or --bop\n");
+}
+
 // A write that fails: exit 1 naming the file, no half scene in place.
 TEST(BopExport, WriteErrorNamesTheFile) {
   const fs::path dataset = fresh_dir("blocked");

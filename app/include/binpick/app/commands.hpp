@@ -42,8 +42,18 @@ int run_model_command(const ModelCommand& command);
 struct RecognizeCommand {
   std::string depth, camera, gt, scene, out;
   std::vector<std::string> models;
+  // A BOP dataset instead of one image (run_recognize_bop_command).
+  std::string bop;
+  std::string split = "test";
+  std::optional<int> bop_scene;
 };
 int run_recognize_command(const RecognizeCommand& command);
+/// `recognize --bop DATASET [--split S] [--bop-scene N] --model M...`: recognition on every image
+/// of DATASET/S (depth/ + scene_camera.json), a model named obj_NNNNNN posing obj_id NNNNNN and any
+/// other model k obj_id k + 1; writes the BOP results
+/// CSV (time = recognition's own time per image) to OUT/binpick_results.csv, and with
+/// scene_gt.json present prints binpick's evaluation (visibility from scene_gt_info.json).
+int run_recognize_bop_command(const RecognizeCommand& command);
 
 struct RenderCommand {
   std::string scene, out;
