@@ -44,7 +44,7 @@ void write_png(const std::filesystem::path& path, int width, int height, int bit
                PNG_FILTER_TYPE_DEFAULT);
   if (bit_depth == 16) {
     // Depth images: one filter (Sub) instead of trying all five per row, and zlib's fastest level:
-    // about half the time of the defaults, files ~7 % larger.
+    // a depth image is written every frame, so write time counts for more than a slightly larger file.
     png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_SUB);
     png_set_compression_level(png, 1);
   } else {
