@@ -5,6 +5,7 @@
 #include "../../bench/recognition/heap_frames.hpp"
 #include "../../recognition/src/simd_level.hpp"
 #include "test_features_raycast.hpp"
+#include "test_paths.hpp"
 
 #include <gtest/gtest.h>
 
@@ -36,14 +37,14 @@ std::vector<SimdLevel> wider_levels() {
 }
 
 template <class T>
-bool same_bits(const T& a, const T& b) {
+bool simd_same_bits(const T& a, const T& b) {
   return std::memcmp(&a, &b, sizeof(T)) == 0;
 }
 bool same_bits_v(const Vector3d& a, const Vector3d& b) {
-  return same_bits(a.x(), b.x()) && same_bits(a.y(), b.y()) && same_bits(a.z(), b.z());
+  return simd_same_bits(a.x(), b.x()) && simd_same_bits(a.y(), b.y()) && simd_same_bits(a.z(), b.z());
 }
 
-void expect_same(const SceneFeatures& ref, const SceneFeatures& got, const std::string& what) {
+void expect_same_features(const SceneFeatures& ref, const SceneFeatures& got, const std::string& what) {
   SCOPED_TRACE(what);
   ASSERT_EQ(ref.planes.size(), got.planes.size());
   ASSERT_EQ(ref.cylinders.size(), got.cylinders.size());
@@ -51,26 +52,26 @@ void expect_same(const SceneFeatures& ref, const SceneFeatures& got, const std::
     const ScenePlane &a = ref.planes[k], &b = got.planes[k];
     SCOPED_TRACE("plane " + std::to_string(k));
     EXPECT_TRUE(same_bits_v(a.normal_C, b.normal_C));
-    EXPECT_TRUE(same_bits(a.offset, b.offset));
+    EXPECT_TRUE(simd_same_bits(a.offset, b.offset));
     EXPECT_TRUE(same_bits_v(a.centroid_C, b.centroid_C));
-    EXPECT_TRUE(same_bits(a.area, b.area));
-    EXPECT_TRUE(same_bits(a.rms, b.rms));
+    EXPECT_TRUE(simd_same_bits(a.area, b.area));
+    EXPECT_TRUE(simd_same_bits(a.rms, b.rms));
     EXPECT_EQ(a.pixel_count, b.pixel_count);
     EXPECT_TRUE(same_bits_v(a.rect_center_C, b.rect_center_C));
     EXPECT_TRUE(same_bits_v(a.rect_axis_u_C, b.rect_axis_u_C));
     EXPECT_TRUE(same_bits_v(a.rect_axis_v_C, b.rect_axis_v_C));
-    EXPECT_TRUE(same_bits(a.rect_half_u, b.rect_half_u));
-    EXPECT_TRUE(same_bits(a.rect_half_v, b.rect_half_v));
+    EXPECT_TRUE(simd_same_bits(a.rect_half_u, b.rect_half_u));
+    EXPECT_TRUE(simd_same_bits(a.rect_half_v, b.rect_half_v));
   }
   for (std::size_t k = 0; k < ref.cylinders.size(); ++k) {
     const SceneCylinder &a = ref.cylinders[k], &b = got.cylinders[k];
     SCOPED_TRACE("cylinder " + std::to_string(k));
     EXPECT_TRUE(same_bits_v(a.axis_C, b.axis_C));
     EXPECT_TRUE(same_bits_v(a.center_C, b.center_C));
-    EXPECT_TRUE(same_bits(a.radius, b.radius));
-    EXPECT_TRUE(same_bits(a.half_length, b.half_length));
-    EXPECT_TRUE(same_bits(a.area, b.area));
-    EXPECT_TRUE(same_bits(a.rms, b.rms));
+    EXPECT_TRUE(simd_same_bits(a.radius, b.radius));
+    EXPECT_TRUE(simd_same_bits(a.half_length, b.half_length));
+    EXPECT_TRUE(simd_same_bits(a.area, b.area));
+    EXPECT_TRUE(simd_same_bits(a.rms, b.rms));
     EXPECT_EQ(a.pixel_count, b.pixel_count);
   }
   EXPECT_EQ(ref.width, got.width);
@@ -88,7 +89,7 @@ void expect_paths_agree(const DepthImage& depth, const CameraIntrinsics& K, cons
   }
   for (const SimdLevel l : wider_levels()) {
     ScopedSimdCap cap(l);
-    expect_same(ref, extract_features(depth, K, params), what + " at level " + std::to_string(static_cast<int>(l)));
+    expect_same_features(ref, extract_features(depth, K, params), what + " at level " + std::to_string(static_cast<int>(l)));
   }
 }
 
@@ -179,13 +180,23 @@ TEST_F(FeaturesSimd, FullResolutionNormalsEqualTheReference) {
   }
 }
 
-// Rendered heap frames, when BINPICK_BENCH_FRAMES names a folder of them (as for the benchmarks).
+// Rendered heap frames: the two in tests/data/frames (20 castings, `binpick render` of
+// scenes/default.yaml and scenes/heap-ideal.yaml, seed 3), and those of BINPICK_BENCH_FRAMES when
+// it names a folder of them (as for the benchmarks).
 TEST_F(FeaturesSimd, HeapFramesGiveTheReferenceFeatures) {
-  const std::vector<bench::HeapFrame>& frames = bench::heap_frames();
-  if (frames.empty()) GTEST_SKIP() << "set BINPICK_BENCH_FRAMES to a folder of rendered frames";
+  const std::vector<bench::HeapFrame> committed = bench::heap_frames_in(BINPICK_TEST_DATA "/frames");
+  ASSERT_EQ(committed.size(), 2u) << "tests/data/frames";
   const RecognitionParams params;
-  for (std::size_t k = 0; k < frames.size(); ++k)
-    expect_paths_agree(frames[k].depth, frames[k].intrinsics, params, "frame " + std::to_string(k));
+  const auto check = [&params](const std::vector<bench::HeapFrame>& frames, const std::string& where) {
+    for (std::size_t k = 0; k < frames.size(); ++k) {
+      const std::string what = where + " frame " + std::to_string(k);
+      // The comparison covers a real segmentation of a heap.
+      EXPECT_GE(extract_features(frames[k].depth, frames[k].intrinsics, params).planes.size(), 10u) << what;
+      expect_paths_agree(frames[k].depth, frames[k].intrinsics, params, what);
+    }
+  };
+  check(committed, "tests/data/frames");
+  check(bench::heap_frames(), "BINPICK_BENCH_FRAMES");
 }
 
 }  // namespace
