@@ -25,7 +25,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
+const std::string kBatchTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
 
 fs::path fresh_dir(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("binpick_batch_" + name);
@@ -33,7 +33,7 @@ fs::path fresh_dir(const std::string& name) {
   return dir;
 }
 
-int run(std::vector<std::string> args) {
+int run_batch_cli(std::vector<std::string> args) {
   args.insert(args.begin(), "binpick");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -55,7 +55,7 @@ std::string input_error(F&& f) {
 
 class BatchTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { context_ = new TrialContext(load_context(load_scene(kTiny))); }
+  static void SetUpTestSuite() { context_ = new TrialContext(load_context(load_scene(kBatchTiny))); }
   static void TearDownTestSuite() { delete context_; }
   static TrialContext* context_;
 
@@ -156,7 +156,7 @@ class MergeErrorTest : public BatchTest {
     const fs::path dir = fresh_dir(name);
     fs::create_directories(dir);
     Manifest manifest;
-    manifest.scene = kTiny;
+    manifest.scene = kBatchTiny;
     manifest.scene_name = "tiny";
     manifest.scene_files = scene_files(*context_);
     manifest.scene_hash = scene_hash(manifest.scene_files);
@@ -177,7 +177,7 @@ class MergeErrorTest : public BatchTest {
     for (const auto& d : dirs) args.push_back(d.string());
     args.push_back("--out");
     args.push_back(out.string());
-    const int code = run(args);
+    const int code = run_batch_cli(args);
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_EQ(code, 2) << err;
     EXPECT_EQ(count_lines(err), 1u) << err;
@@ -192,7 +192,7 @@ TEST_F(MergeErrorTest, EachBadShardSetIsOneLineExitTwo) {
   const fs::path ok = fresh_dir("m_ok");
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"merge", c.string(), a.string(), b.string(), "--out", ok.string()}), 1);
+  EXPECT_EQ(run_batch_cli({"merge", c.string(), a.string(), b.string(), "--out", ok.string()}), 1);
   (void)testing::internal::GetCapturedStdout();
   EXPECT_NE(testing::internal::GetCapturedStderr().find("7 of 7 trials failed"), std::string::npos);
   std::ifstream merged(ok / "trials.jsonl");
@@ -211,7 +211,7 @@ TEST_F(MergeErrorTest, EachBadShardSetIsOneLineExitTwo) {
             std::string::npos);
   const fs::path other_n = fake_shard("m2_other_n", 2, 3, 8);
   EXPECT_NE(merge_error({a, other_n, c}).find("(trials 8 against 7)"), std::string::npos);
-  EXPECT_NE(merge_error({a, b, fs::path(kTiny).parent_path()}).find("run.json: not found"), std::string::npos);
+  EXPECT_NE(merge_error({a, b, fs::path(kBatchTiny).parent_path()}).find("run.json: not found"), std::string::npos);
 
   // A duplicated index: shard 2's second line repeats its first.
   const std::string log2 = read_text_file(b / "trials.jsonl");
@@ -231,7 +231,7 @@ TEST_F(MergeErrorTest, EachBadShardSetIsOneLineExitTwo) {
   EXPECT_NE(merge_error({a, b, c}).find(":2: trial 5 does not belong here (shard 2/3 line 2 is trial 4)"), std::string::npos);
   // --out must not be a shard's own folder.
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"merge", a.string(), "--out", a.string()}), 2);
+  EXPECT_EQ(run_batch_cli({"merge", a.string(), "--out", a.string()}), 2);
   EXPECT_NE(testing::internal::GetCapturedStderr().find("--out is one of the shard folders"), std::string::npos);
 }
 
@@ -248,7 +248,7 @@ TEST_F(BatchTest, ResumeRefusesAnotherBatchsFolder) {
 
   // A folder of 12 trials resumed with --trials 6 (the manifest is written by hand: no trial runs).
   Manifest m;
-  m.scene = kTiny;
+  m.scene = kBatchTiny;
   m.scene_files = scene_files(*context_);
   m.scene_hash = scene_hash(m.scene_files);
   m.seed = o.seed;
@@ -276,7 +276,7 @@ TEST_F(BatchTest, ResumeRefusesAnEditedScene) {
   fs::create_directories(src / "model");
   for (const auto& entry : fs::directory_iterator(fs::path(BINPICK_SOURCE_DIR) / "models/casting"))
     fs::copy_file(entry.path(), src / "model" / entry.path().filename());
-  std::string scene = read_text_file(kTiny);
+  std::string scene = read_text_file(kBatchTiny);
   scene.replace(scene.find("../../../models/casting/casting.yaml"), 36, "model/casting.yaml");
   { std::ofstream(src / "scene.yaml") << scene; }
 
@@ -320,7 +320,7 @@ TEST_F(BatchTest, SignalStopsAfterCompleteTrialsAndResumes) {
   });
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  const int code = run({"trials", kTiny, "--trials", "3", "--seed", "11", "--out", dir.string()});
+  const int code = run_batch_cli({"trials", kBatchTiny, "--trials", "3", "--seed", "11", "--out", dir.string()});
   sender.join();
   (void)testing::internal::GetCapturedStdout();
   const std::string err = testing::internal::GetCapturedStderr();
@@ -339,7 +339,7 @@ TEST_F(BatchTest, SignalStopsAfterCompleteTrialsAndResumes) {
   EXPECT_TRUE(summary["interrupted"].get<bool>());
 
   testing::internal::CaptureStdout();
-  EXPECT_EQ(run({"trials", kTiny, "--trials", "3", "--seed", "11", "--out", dir.string(), "--resume"}), 0);
+  EXPECT_EQ(run_batch_cli({"trials", kBatchTiny, "--trials", "3", "--seed", "11", "--out", dir.string(), "--resume"}), 0);
   (void)testing::internal::GetCapturedStdout();
   EXPECT_EQ(read_text_file(dir / "trials.jsonl"), log);
   EXPECT_EQ(read_text_file(dir / "summary.json"), read_text_file(whole.out_dir / "summary.json"));
@@ -376,7 +376,7 @@ TEST_F(BatchTest, FullDiskStopsNamingTheFileAndResumes) {
   const fs::path dir = mnt / "out";
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  const int code = run({"trials", kTiny, "--trials", "3", "--seed", "11", "--out", dir.string()});
+  const int code = run_batch_cli({"trials", kBatchTiny, "--trials", "3", "--seed", "11", "--out", dir.string()});
   (void)testing::internal::GetCapturedStdout();
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(code, 1) << err;
@@ -399,7 +399,7 @@ TEST_F(BatchTest, FullDiskStopsNamingTheFileAndResumes) {
   fs::remove(mnt / "ballast");
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"trials", kTiny, "--trials", "3", "--seed", "11", "--out", dir.string(), "--resume"}), 0);
+  EXPECT_EQ(run_batch_cli({"trials", kBatchTiny, "--trials", "3", "--seed", "11", "--out", dir.string(), "--resume"}), 0);
   (void)testing::internal::GetCapturedStdout();
   (void)testing::internal::GetCapturedStderr();
   EXPECT_EQ(count_lines(read_text_file(dir / "trials.jsonl")), 3u);

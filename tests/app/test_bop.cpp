@@ -26,22 +26,22 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
+const std::string kBopTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
 
-fs::path fresh_dir(const std::string& name) {
+fs::path bop_fresh_dir(const std::string& name) {
   const auto dir = fs::temp_directory_path() / ("binpick_bop_" + name);
   fs::remove_all(dir);
   return dir;
 }
 
-/// What the last run() printed on stderr.
+/// What the last run_bop_cli() printed on stderr.
 std::string& last_stderr() {
   static std::string text;
   return text;
 }
 
 /// Runs the CLI with its output captured.
-int run(std::vector<std::string> args) {
+int run_bop_cli(std::vector<std::string> args) {
   args.insert(args.begin(), "binpick");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -97,7 +97,7 @@ struct HandScene {
 
 TEST(BopFields, HandCheckedScene) {
   const HandScene s;
-  const fs::path dataset = fresh_dir("hand");
+  const fs::path dataset = bop_fresh_dir("hand");
   const fs::path dir = bop::scene_dir(dataset, 7);
   EXPECT_EQ(dir, dataset / "test" / "000007");
   DetectedObject det;
@@ -223,7 +223,7 @@ TEST(BopFields, BoxesAndCountsOfEdgeCases) {
 
 TEST(BopFields, UncommittedSceneLeavesNothing) {
   const HandScene s;
-  const fs::path dataset = fresh_dir("uncommitted");
+  const fs::path dataset = bop_fresh_dir("uncommitted");
   {
     bop::SceneWriter writer(bop::scene_dir(dataset, 0), 0);
     writer.add_image(0, s.camera, s.depth, {s.object}, {}, Json::object());
@@ -253,7 +253,7 @@ TEST(BopFields, ModelsInMillimetresWithSymmetries) {
   expect_numbers(rev["symmetries_continuous"][0]["axis"], {0, 0, 1}, 1e-12, "axis");
   expect_numbers(rev["symmetries_continuous"][0]["offset"], {1, 0, 0}, 1e-12, "offset");
 
-  const fs::path dataset = fresh_dir("models");
+  const fs::path dataset = bop_fresh_dir("models");
   bop::write_dataset_files(dataset, CameraIntrinsics{}, {m});
   const Json cam = read_json(dataset / "camera.json");
   EXPECT_EQ(cam["width"].get<int>(), 640);
@@ -286,8 +286,8 @@ std::map<std::string, std::string> tree(const fs::path& dir) {
 // `render --bop`: the frame against what `render --out` writes of the same drop — the same depth
 // PNG bytes, visib_fract = binpick's visible_fraction, and counts that match the mask files.
 TEST(BopExport, RenderMatchesItsOwnFiles) {
-  const fs::path out = fresh_dir("render_out"), dataset = fresh_dir("render_bop");
-  ASSERT_EQ(run({"render", kTiny, "--out", out.string(), "--bop", dataset.string()}), 0) << last_stderr();
+  const fs::path out = bop_fresh_dir("render_out"), dataset = bop_fresh_dir("render_bop");
+  ASSERT_EQ(run_bop_cli({"render", kBopTiny, "--out", out.string(), "--bop", dataset.string()}), 0) << last_stderr();
   const fs::path scene = bop::scene_dir(dataset, 0);
   EXPECT_EQ(read_text_file(scene / "depth" / "000000.png"), read_text_file(out / "depth.png"));
   const Json ours = read_json(out / "scene_gt.json")["objects"];
@@ -337,12 +337,12 @@ TEST(BopExport, RenderMatchesItsOwnFiles) {
 // `trials --bop`: scene i = trial i, image k = frame k of its loop, the extension's picks the
 // trial's own; the same bytes for any number of jobs; a used folder is refused.
 TEST(BopExport, TrialsBatchIsOneSceneAFrameAnImage) {
-  const fs::path out1 = fresh_dir("trials1"), bop1 = fresh_dir("trials1_bop");
-  const fs::path out2 = fresh_dir("trials2"), bop2 = fresh_dir("trials2_bop");
-  ASSERT_EQ(run({"trials", kTiny, "--trials", "2", "--seed", "11", "--jobs", "2", "--out", out1.string(), "--bop", bop1.string()}),
+  const fs::path out1 = bop_fresh_dir("trials1"), bop1 = bop_fresh_dir("trials1_bop");
+  const fs::path out2 = bop_fresh_dir("trials2"), bop2 = bop_fresh_dir("trials2_bop");
+  ASSERT_EQ(run_bop_cli({"trials", kBopTiny, "--trials", "2", "--seed", "11", "--jobs", "2", "--out", out1.string(), "--bop", bop1.string()}),
             0)
       << last_stderr();
-  ASSERT_EQ(run({"trials", kTiny, "--trials", "2", "--seed", "11", "--jobs", "1", "--out", out2.string(), "--bop", bop2.string()}),
+  ASSERT_EQ(run_bop_cli({"trials", kBopTiny, "--trials", "2", "--seed", "11", "--jobs", "1", "--out", out2.string(), "--bop", bop2.string()}),
             0)
       << last_stderr();
   const auto files = tree(bop1);
@@ -376,8 +376,8 @@ TEST(BopExport, TrialsBatchIsOneSceneAFrameAnImage) {
   }
   EXPECT_EQ(trial, 2);
 
-  const fs::path again = fresh_dir("trials3");
-  EXPECT_EQ(run({"trials", kTiny, "--trials", "1", "--seed", "11", "--out", again.string(), "--bop", bop1.string()}), 2);
+  const fs::path again = bop_fresh_dir("trials3");
+  EXPECT_EQ(run_bop_cli({"trials", kBopTiny, "--trials", "1", "--seed", "11", "--out", again.string(), "--bop", bop1.string()}), 2);
   EXPECT_EQ(last_stderr(), "binpick: error: --bop " + bop1.string() +
                                ": expected a new or empty folder (a batch does not mix with other scenes)\n");
   EXPECT_EQ(tree(bop1), files) << "a refused batch changes nothing";
@@ -414,16 +414,16 @@ std::vector<double> numbers_of(const std::string& text) {
 // closed loop found in process. The sensor quantizes at the depth PNG's 0.1 mm step, so the
 // images read back are the images recognized (up to float rounding).
 TEST(BopExport, RoundTripGivesTheInProcessDetections) {
-  const fs::path dir = fresh_dir("roundtrip");
+  const fs::path dir = bop_fresh_dir("roundtrip");
   fs::create_directories(dir);
   const fs::path scene = dir / "tiny-quantized.yaml";
   std::ofstream(scene) << "name: tiny-quantized\nseed: 3\nobjects:\n  - model: " << BINPICK_SOURCE_DIR
                        << "/models/casting/casting.yaml\n    count: 4\nsensor:\n  preset: ideal\n  quantization: true\n"
                           "drop:\n  layout: heap\n  max_time: 3.0\nplanning:\n  arm: false\nloop:\n  max_attempts: 8\n";
   const fs::path dataset = dir / "bop", out = dir / "out", rec = dir / "rec";
-  ASSERT_EQ(run({"trials", scene.string(), "--trials", "2", "--seed", "11", "--out", out.string(), "--bop", dataset.string()}), 0)
+  ASSERT_EQ(run_bop_cli({"trials", scene.string(), "--trials", "2", "--seed", "11", "--out", out.string(), "--bop", dataset.string()}), 0)
       << last_stderr();
-  ASSERT_EQ(run({"recognize", "--bop", dataset.string(), "--model", std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.yaml",
+  ASSERT_EQ(run_bop_cli({"recognize", "--bop", dataset.string(), "--model", std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.yaml",
                  "--scene", scene.string(), "--out", rec.string()}),
             0)
       << last_stderr();
@@ -451,27 +451,27 @@ TEST(BopExport, RoundTripGivesTheInProcessDetections) {
 }
 
 TEST(BopImport, BadDatasetIsNamed) {
-  const fs::path dataset = fresh_dir("import_bad");
+  const fs::path dataset = bop_fresh_dir("import_bad");
   const std::string model = std::string(BINPICK_SOURCE_DIR) + "/models/casting/casting.yaml";
-  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--model", model}), 2);
+  EXPECT_EQ(run_bop_cli({"recognize", "--bop", dataset.string(), "--model", model}), 2);
   EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test").string() + ": no such BOP split folder\n");
   fs::create_directories(dataset / "test" / "000003");
   std::ofstream(dataset / "test" / "000003" / "scene_camera.json") << R"({"0": {"cam_K": [1, 0, 0], "depth_scale": 0.1}})";
-  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--model", model}), 2);
+  EXPECT_EQ(run_bop_cli({"recognize", "--bop", dataset.string(), "--model", model}), 2);
   EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test" / "000003" / "scene_camera.json").string() +
                                ": image 0: expected cam_K with 9 numbers\n");
-  EXPECT_EQ(run({"recognize", "--bop", dataset.string(), "--bop-scene", "4", "--model", model}), 2);
+  EXPECT_EQ(run_bop_cli({"recognize", "--bop", dataset.string(), "--bop-scene", "4", "--model", model}), 2);
   EXPECT_EQ(last_stderr(), "binpick: error: " + (dataset / "test").string() + ": no scene folder 4\n");
-  EXPECT_EQ(run({"recognize", "--model", model}), 2);
+  EXPECT_EQ(run_bop_cli({"recognize", "--model", model}), 2);
   EXPECT_EQ(last_stderr(), "binpick: error: recognize: expected --depth and --camera, or --bop\n");
 }
 
 // A write that fails: exit 1 naming the file, no half scene in place.
 TEST(BopExport, WriteErrorNamesTheFile) {
-  const fs::path dataset = fresh_dir("blocked");
+  const fs::path dataset = bop_fresh_dir("blocked");
   fs::create_directories(dataset);
   std::ofstream(dataset / "test") << "a file where the scenes go";
-  EXPECT_EQ(run({"render", kTiny, "--bop", dataset.string()}), 1);
+  EXPECT_EQ(run_bop_cli({"render", kBopTiny, "--bop", dataset.string()}), 1);
   EXPECT_EQ(last_stderr().rfind("binpick: runtime failure: " + (dataset / "test").string(), 0), 0u) << last_stderr();
 }
 
@@ -489,11 +489,11 @@ TEST(BopExport, FullDiskStopsAndResumes) {
     fs::path at;
     ~Unmount() { ::umount(at.c_str()); }
   } unmount{mnt};
-  const fs::path out = fresh_dir("full_disk_out"), dataset = mnt / "bop";
+  const fs::path out = bop_fresh_dir("full_disk_out"), dataset = mnt / "bop";
   // A tiny trial's scene is ~250 kB: the first fits, the third does not.
-  const std::vector<std::string> args = {"trials", kTiny, "--trials", "3", "--seed", "11", "--out", out.string(), "--bop",
+  const std::vector<std::string> args = {"trials", kBopTiny, "--trials", "3", "--seed", "11", "--out", out.string(), "--bop",
                                          dataset.string()};
-  ASSERT_EQ(run(args), 1) << last_stderr();
+  ASSERT_EQ(run_bop_cli(args), 1) << last_stderr();
   const std::string err = last_stderr();
   const std::string tail = err.substr(err.rfind('\n', err.size() - 2) + 1);
   EXPECT_EQ(tail.rfind("binpick: runtime failure: " + dataset.string() + "/", 0), 0u) << err;
@@ -516,7 +516,7 @@ TEST(BopExport, FullDiskStopsAndResumes) {
   ASSERT_EQ(::mount("binpick_test", mnt.c_str(), "tmpfs", MS_REMOUNT, "size=4m"), 0);
   std::vector<std::string> resume = args;
   resume.push_back("--resume");
-  ASSERT_EQ(run(resume), 0) << last_stderr();
+  ASSERT_EQ(run_bop_cli(resume), 0) << last_stderr();
   for (long long i = 0; i < 3; ++i) EXPECT_TRUE(fs::exists(bop::scene_dir(dataset, i) / "scene_gt_info.json")) << i;
 }
 

@@ -21,7 +21,7 @@
 namespace binpick::app {
 namespace {
 
-int run(std::vector<std::string> args) {
+int run_args(std::vector<std::string> args) {
   args.insert(args.begin(), "binpick");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -31,42 +31,42 @@ int run(std::vector<std::string> args) {
 const std::string kScenes = std::string(BINPICK_TEST_DATA) + "/scenes/";
 
 TEST(CliTest, VersionAndHelp) {
-  EXPECT_EQ(run({"--version"}), 0);
-  EXPECT_EQ(run({"run", "--help"}), 0);
+  EXPECT_EQ(run_args({"--version"}), 0);
+  EXPECT_EQ(run_args({"run", "--help"}), 0);
 }
 
 TEST(CliTest, BadInputExitsTwoWithOneLine) {
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"validate", kScenes + "bad/unknown_key.yaml"}), 2);
+  EXPECT_EQ(run_args({"validate", kScenes + "bad/unknown_key.yaml"}), 2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(err, "binpick: error: " + kScenes +
                      "bad/unknown_key.yaml:3: key 'objects[0].cuont': unknown key (expected one of: model, count)\n");
-  EXPECT_EQ(run({"no-such-command"}), 2);
-  EXPECT_EQ(run({"validate"}), 2);  // missing argument
-  EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);
-  EXPECT_EQ(run({"run", "--condition", "everything"}), 2);
+  EXPECT_EQ(run_args({"no-such-command"}), 2);
+  EXPECT_EQ(run_args({"validate"}), 2);  // missing argument
+  EXPECT_EQ(run_args({"trials", kScenes + "tiny.yaml", "--trials", "0"}), 2);
+  EXPECT_EQ(run_args({"run", "--condition", "everything"}), 2);
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"run", "--mode", "sideways"}), 2);
+  EXPECT_EQ(run_args({"run", "--mode", "sideways"}), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "binpick: error: --mode: expected physical or kinematic, got 'sideways'\n");
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"trials", kScenes + "tiny.yaml", "--trials", "4", "--shard", "5/4"}), 2);
+  EXPECT_EQ(run_args({"trials", kScenes + "tiny.yaml", "--trials", "4", "--shard", "5/4"}), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(),
             "binpick: error: --shard: expected K/M with 1 <= K <= M <= 100000, got '5/4'\n");
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"merge", "/nonexistent/shard-1", "--out", "/tmp/binpick_cli_merge"}), 2);
+  EXPECT_EQ(run_args({"merge", "/nonexistent/shard-1", "--out", "/tmp/binpick_cli_merge"}), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(),
             "binpick: error: /nonexistent/shard-1: not a folder (expected a shard's --out folder)\n");
 }
 
 TEST(CliTest, ValidateLoadsEveryReferencedFile) {
   // The stub "model" resolves as a path but is not a model file: validate must load it and fail.
-  EXPECT_EQ(run({"validate", kScenes + "good.yaml"}), 2);
-  EXPECT_EQ(run({"validate", kScenes + "tiny.yaml"}), 0);
-  EXPECT_EQ(run({"validate", std::string(BINPICK_SOURCE_DIR) + "/scenes/default.yaml"}), 0);
+  EXPECT_EQ(run_args({"validate", kScenes + "good.yaml"}), 2);
+  EXPECT_EQ(run_args({"validate", kScenes + "tiny.yaml"}), 0);
+  EXPECT_EQ(run_args({"validate", std::string(BINPICK_SOURCE_DIR) + "/scenes/default.yaml"}), 0);
 }
 
 TEST(CliTest, RecognizeRejectsMismatchedCamera) {
-  EXPECT_EQ(run({"recognize", "--depth", "/nonexistent/depth.png", "--camera", "/nonexistent/c.json", "--model", "m.yaml"}), 2);
+  EXPECT_EQ(run_args({"recognize", "--depth", "/nonexistent/depth.png", "--camera", "/nonexistent/c.json", "--model", "m.yaml"}), 2);
 }
 
 TEST(CliTest, EmbeddedDefaultSceneIsScenesDefaultYaml) {
@@ -96,7 +96,7 @@ const std::string kGrippers = std::string(BINPICK_TEST_DATA) + "/grippers/";
 
 TEST_F(CliModelTest, PrintsAndWritesRankedGrasps) {
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"model", mesh(), "--out", yaml()}), 0);
+  ASSERT_EQ(run_args({"model", mesh(), "--out", yaml()}), 0);
   const std::string out = testing::internal::GetCapturedStdout();
   const ObjectModel m = load_model(yaml());
   ASSERT_GE(m.grasps.size(), 3u);
@@ -112,7 +112,7 @@ TEST_F(CliModelTest, PrintsAndWritesRankedGrasps) {
 
 TEST_F(CliModelTest, GripperFileAndFlagsSetTheGripper) {
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"model", mesh(), "--gripper", kGrippers + "narrow.yaml", "--max-grasps", "2", "--out", yaml()}), 0);
+  ASSERT_EQ(run_args({"model", mesh(), "--gripper", kGrippers + "narrow.yaml", "--max-grasps", "2", "--out", yaml()}), 0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("opening to 50 mm (friction 0.3, clearance 5.0 mm)"), std::string::npos) << out;
   const ObjectModel m = load_model(yaml());
@@ -123,7 +123,7 @@ TEST_F(CliModelTest, GripperFileAndFlagsSetTheGripper) {
 
 TEST_F(CliModelTest, TooWideForTheJawsWarnsAndWritesNoGrasps) {
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"model", mesh(), "--max-opening", "0.02", "--out", yaml()}), 0);
+  ASSERT_EQ(run_args({"model", mesh(), "--max-opening", "0.02", "--out", yaml()}), 0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("binpick: warning: box: no grasp synthesized: the part is too wide for the jaws: its narrowest antipodal "
                      "contact pair is 24.0 mm apart, which with the clearance of 10.0 mm needs an opening of 34.0 mm; the "
@@ -137,7 +137,7 @@ TEST_F(CliModelTest, BadGripperFilesAndFlagsExitTwoWithOneLine) {
   const auto error_of = [&](std::vector<std::string> args) {
     testing::internal::CaptureStderr();
     testing::internal::CaptureStdout();
-    const int code = run(std::move(args));
+    const int code = run_args(std::move(args));
     testing::internal::GetCapturedStdout();
     const std::string err = testing::internal::GetCapturedStderr();
     EXPECT_EQ(code, 2) << err;
@@ -164,12 +164,12 @@ TEST(CliTest, ModelWritesTheNameItPrintsAndReExtractsAModelFile) {
   std::filesystem::create_directories(dir / "again");
   const std::string block = std::string(BINPICK_SOURCE_DIR) + "/models/block/block.stl";
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"model", block, "--name", "my_block", "--out", (dir / "m.yaml").string()}), 0);
+  ASSERT_EQ(run_args({"model", block, "--name", "my_block", "--out", (dir / "m.yaml").string()}), 0);
   EXPECT_NE(testing::internal::GetCapturedStdout().find("model my_block ("), std::string::npos);
   EXPECT_EQ(load_model(dir / "m.yaml").name, "my_block");
   // A model file in, with what it declares; the mesh path follows the new file's folder.
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"model", (dir / "m.yaml").string(), "--out", (dir / "again" / "m.yaml").string()}), 0);
+  ASSERT_EQ(run_args({"model", (dir / "m.yaml").string(), "--out", (dir / "again" / "m.yaml").string()}), 0);
   testing::internal::GetCapturedStdout();
   const ObjectModel again = load_model(dir / "again" / "m.yaml");
   EXPECT_EQ(again.name, "my_block");
@@ -180,7 +180,7 @@ TEST(CliTest, ModelWritesTheNameItPrintsAndReExtractsAModelFile) {
   ASSERT_EQ(again.grasps.size(), first.grasps.size());
   for (std::size_t i = 0; i < first.grasps.size(); ++i) EXPECT_EQ(again.grasps[i].contact_a_O, first.grasps[i].contact_a_O) << i;
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"model", (dir / "m.yaml").string(), "--scale", "0.001"}), 2);
+  EXPECT_EQ(run_args({"model", (dir / "m.yaml").string(), "--scale", "0.001"}), 2);
   EXPECT_EQ(testing::internal::GetCapturedStderr(),
             "binpick: error: --scale: " + (dir / "m.yaml").string() + " is a model file, whose scale key sets the scale\n");
   std::filesystem::remove_all(dir);
@@ -190,7 +190,7 @@ TEST(CliTest, ABadExtractionToleranceExitsTwoWithOneLine) {
   const std::string bad = std::string(BINPICK_TEST_DATA) + "/models/bad_extraction.yaml";
   testing::internal::CaptureStdout();
   testing::internal::CaptureStderr();
-  EXPECT_EQ(run({"model", bad}), 2);
+  EXPECT_EQ(run_args({"model", bad}), 2);
   const std::string err = testing::internal::GetCapturedStderr();
   EXPECT_EQ(testing::internal::GetCapturedStdout(), "");
   EXPECT_EQ(err, "binpick: error: " + bad + ":7: extraction.coplanar_gap: expected a number in [0, 0.05] m, got '-0.001'\n");
@@ -201,7 +201,7 @@ TEST(CliTest, RunOnTheDefaultSceneAttemptsPicks) {
   const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_default_run";
   std::filesystem::remove_all(dir);
   testing::internal::CaptureStdout();
-  ASSERT_EQ(run({"run", "--out", dir.string()}), 0);
+  ASSERT_EQ(run_args({"run", "--out", dir.string()}), 0);
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_NE(out.find("pick success"), std::string::npos) << out;
   EXPECT_NE(out.find("physical execution"), std::string::npos) << out;
@@ -240,7 +240,7 @@ TEST(CliTest, PaperExperimentReproducesFigure16) {
   const auto dir = std::filesystem::temp_directory_path() / "binpick_cli_paper_experiment";
   std::filesystem::remove_all(dir);
   testing::internal::CaptureStdout();
-  const int code = run({"paper-experiment", "--out", dir.string()});
+  const int code = run_args({"paper-experiment", "--out", dir.string()});
   const std::string out = testing::internal::GetCapturedStdout();
   EXPECT_EQ(code, 0) << out;
   const auto log = nlohmann::json::parse(std::ifstream(dir / "experiment.json"));

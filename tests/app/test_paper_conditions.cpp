@@ -14,7 +14,7 @@
 namespace binpick::app {
 namespace {
 
-int run(std::vector<std::string> args) {
+int run_conditions_cli(std::vector<std::string> args) {
   args.insert(args.begin(), "binpick");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -24,7 +24,7 @@ int run(std::vector<std::string> args) {
   return code;
 }
 
-const std::string kTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
+const std::string kConditionsTiny = std::string(BINPICK_TEST_DATA) + "/scenes/tiny.yaml";
 
 std::filesystem::path fresh(const std::string& name) {
   const auto dir = std::filesystem::temp_directory_path() / ("binpick_paper_conditions_" + name);
@@ -37,7 +37,7 @@ nlohmann::json read_json(const std::filesystem::path& path) { return nlohmann::j
 TEST(PaperConditions, PairedComparisonOfTheSameTrials) {
   const auto dir = fresh("paired");
   ASSERT_EQ(
-      run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
+      run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
            "--set", "loop.max_attempts=4", "--mode", "kinematic", "--no-images", "--out", dir.string()}),
       0);
   const auto j = read_json(dir / "conditions.json");
@@ -97,16 +97,16 @@ TEST(PaperConditions, PairedComparisonOfTheSameTrials) {
   // Deterministic, the bootstrap included, for any number of jobs.
   const auto dir2 = fresh("paired_j2");
   ASSERT_EQ(
-      run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
+      run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected,detected+possible",
            "--set", "loop.max_attempts=4", "--mode", "kinematic", "--no-images", "--jobs", "2", "--out", dir2.string()}),
       0);
   EXPECT_EQ(read_text_file(dir / "conditions.md"), read_text_file(dir2 / "conditions.md"));
 
   // --resume refuses a folder of other settings: another scene key, another execution mode.
-  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
+  EXPECT_EQ(run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
                  "loop.max_attempts=4", "--mode", "physical", "--no-images", "--resume", "--out", dir.string()}),
             2);
-  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
+  EXPECT_EQ(run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--trials", "3", "--seed", "10000", "--conditions", "detected", "--set",
                  "loop.max_attempts=5", "--no-images", "--resume", "--out", dir.string()}),
             2);
   std::filesystem::remove_all(dir);
@@ -115,9 +115,9 @@ TEST(PaperConditions, PairedComparisonOfTheSameTrials) {
 
 TEST(PaperConditions, BadArgumentsExitTwo) {
   const auto dir = fresh("bad");
-  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--conditions", "detected,everything", "--out", dir.string()}), 2);
-  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--conditions", "detected,detected", "--out", dir.string()}), 2);
-  EXPECT_EQ(run({"paper-conditions", "--scene", kTiny, "--set", "loop.max_attempts", "--out", dir.string()}), 2);
+  EXPECT_EQ(run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--conditions", "detected,everything", "--out", dir.string()}), 2);
+  EXPECT_EQ(run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--conditions", "detected,detected", "--out", dir.string()}), 2);
+  EXPECT_EQ(run_conditions_cli({"paper-conditions", "--scene", kConditionsTiny, "--set", "loop.max_attempts", "--out", dir.string()}), 2);
   std::filesystem::remove_all(dir);
 }
 

@@ -9,7 +9,7 @@
 namespace binpick::app {
 namespace {
 
-const std::string kShake = std::string(BINPICK_TEST_DATA) + "/scenes/shake.yaml";
+const std::string kShakeScene = std::string(BINPICK_TEST_DATA) + "/scenes/shake.yaml";
 
 int count_shaken(const Json& record) {
   int n = 0;
@@ -18,7 +18,7 @@ int count_shaken(const Json& record) {
 }
 
 TEST(ShakeLoop, NoSafePickShakesUpToTheLimitThenStops) {
-  const TrialContext context = load_context(load_scene(kShake));
+  const TrialContext context = load_context(load_scene(kShakeScene));
   ASSERT_EQ(context.scene.loop.max_shakes, 2);
   int shaken_trials = 0;
   for (std::uint64_t trial = 0; trial < 3; ++trial) {
@@ -44,7 +44,7 @@ TEST(ShakeLoop, NoSafePickShakesUpToTheLimitThenStops) {
 }
 
 TEST(ShakeLoop, WithoutShakesTheFirstFrameWithNoSafePickEndsTheTrial) {
-  TrialContext context = load_context(load_scene(kShake));
+  TrialContext context = load_context(load_scene(kShakeScene));
   context.scene.loop.max_shakes = 0;
   for (std::uint64_t trial = 0; trial < 3; ++trial) {
     const Json r = run_trial(context, context.scene.seed, trial, {}).record;

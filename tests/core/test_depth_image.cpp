@@ -10,7 +10,7 @@
 namespace binpick {
 namespace {
 
-std::filesystem::path temp_dir(const char* name) {
+std::filesystem::path depth_temp_dir(const char* name) {
   const auto dir = std::filesystem::temp_directory_path() / name;
   std::filesystem::create_directories(dir);
   return dir;
@@ -43,7 +43,7 @@ TEST(CameraTest, ValidateRejectsAbsurdIntrinsics) {
 }
 
 TEST(DepthImageTest, Png16RoundTripIsExactAtTheQuantizationStep) {
-  const auto dir = temp_dir("binpick_test_depth");
+  const auto dir = depth_temp_dir("binpick_test_depth");
   DepthImage image(64, 48);
   for (int v = 0; v < 48; ++v)
     for (int u = 0; u < 64; ++u)
@@ -72,12 +72,12 @@ TEST(DepthImageTest, Png16RoundTripIsExactAtTheQuantizationStep) {
 TEST(DepthImageTest, TooDeepForSixteenBits) {
   DepthImage image(2, 2);
   image.at(0, 0) = 100.0f;
-  EXPECT_THROW(write_depth_png(image, temp_dir("binpick_test_depth") / "deep.png", 0.1), InputError);
-  EXPECT_FALSE(std::filesystem::exists(temp_dir("binpick_test_depth") / "deep.png"));
+  EXPECT_THROW(write_depth_png(image, depth_temp_dir("binpick_test_depth") / "deep.png", 0.1), InputError);
+  EXPECT_FALSE(std::filesystem::exists(depth_temp_dir("binpick_test_depth") / "deep.png"));
 }
 
 TEST(DepthImageTest, CameraJsonRoundTripAndErrors) {
-  const auto dir = temp_dir("binpick_test_camera");
+  const auto dir = depth_temp_dir("binpick_test_camera");
   Camera camera;
   camera.intrinsics.fx = 612.5;
   camera.X_WC = camera_pose_looking_down({0.1, 0.2, 1.0});
@@ -107,7 +107,7 @@ TEST(DepthImageTest, CameraJsonRoundTripAndErrors) {
 }
 
 TEST(DepthImageTest, SizeMismatchWithCamera) {
-  const auto dir = temp_dir("binpick_test_camera");
+  const auto dir = depth_temp_dir("binpick_test_camera");
   DepthImage image(10, 10);
   write_depth_png(image, dir / "small.png", 1.0);
   CameraFile camera;  // 640x480
@@ -120,7 +120,7 @@ TEST(DepthImageTest, SizeMismatchWithCamera) {
 }
 
 TEST(DepthImageTest, PlyRoundTripThroughTheCamera) {
-  const auto dir = temp_dir("binpick_test_ply");
+  const auto dir = depth_temp_dir("binpick_test_ply");
   Camera camera;
   camera.intrinsics = CameraIntrinsics{40, 30, 50, 50, 19.5, 14.5};
   DepthImage image(40, 30);
@@ -141,7 +141,7 @@ TEST(DepthImageTest, PlyRoundTripThroughTheCamera) {
 }
 
 TEST(DepthImageTest, PngReaderRejectsNonPngAndColour) {
-  const auto dir = temp_dir("binpick_test_png");
+  const auto dir = depth_temp_dir("binpick_test_png");
   std::ofstream(dir / "not.png") << "definitely not a png";
   int w = 0, h = 0;
   EXPECT_THROW((void)read_png_gray16(dir / "not.png", w, h), InputError);

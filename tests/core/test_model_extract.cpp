@@ -15,7 +15,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 template <class F>
-std::string input_error_message(F&& f) {
+std::string extract_error(F&& f) {
   try {
     f();
   } catch (const InputError& e) {
@@ -262,19 +262,19 @@ TEST(ModelExtract, IsDeterministic) {
 // ---- bad input ----
 
 TEST(ModelExtractBadInput, EmptyMesh) {
-  EXPECT_EQ(input_error_message([] { extract_model(TriangleMesh{}, "empty.stl"); }), "empty.stl: mesh has no triangles");
+  EXPECT_EQ(extract_error([] { extract_model(TriangleMesh{}, "empty.stl"); }), "empty.stl: mesh has no triangles");
 }
 
 TEST(ModelExtractBadInput, NanVertex) {
   TriangleMesh m = make_box_mesh({0.02, 0.02, 0.02});
   m.vertices[3].y() = std::nan("");
-  EXPECT_EQ(input_error_message([&] { extract_model(m, "nan.stl"); }), "nan.stl: vertex 3 is not finite (0.02, nan, -0.02)");
+  EXPECT_EQ(extract_error([&] { extract_model(m, "nan.stl"); }), "nan.stl: vertex 3 is not finite (0.02, nan, -0.02)");
 }
 
 TEST(ModelExtractBadInput, IndexOutOfRange) {
   TriangleMesh m = make_box_mesh({0.02, 0.02, 0.02});
   m.triangles[5][2] = 8;
-  EXPECT_EQ(input_error_message([&] { extract_model(m, "bad.stl"); }),
+  EXPECT_EQ(extract_error([&] { extract_model(m, "bad.stl"); }),
             "bad.stl: triangle 5 refers to vertex 8 but the mesh has 8 vertices");
 }
 
@@ -295,17 +295,17 @@ TEST(ModelExtractBadInput, AllTrianglesDegenerate) {
   TriangleMesh m;
   m.vertices = {{0, 0, 0}, {0.01, 0, 0}, {0.02, 0, 0}};
   m.triangles = {{0, 1, 2}};
-  EXPECT_EQ(input_error_message([&] { extract_model(m, "flat.stl"); }),
+  EXPECT_EQ(extract_error([&] { extract_model(m, "flat.stl"); }),
             "flat.stl: every triangle of the mesh is degenerate (zero area)");
 }
 
 TEST(ModelExtractBadInput, WrongUnitsSuggestTheScale) {
   // A 100 mm part read as metres is 100 m long.
-  EXPECT_EQ(input_error_message([] {
+  EXPECT_EQ(extract_error([] {
               extract_model(make_box_mesh({50, 0.01, 0.01}), "part_mm.stl");
             }),
             "part_mm.stl: the part is 100 m across, more than 2 m: wrong units? A mesh in millimetres needs scale: 0.001");
-  EXPECT_EQ(input_error_message([] {
+  EXPECT_EQ(extract_error([] {
               extract_model(make_box_mesh({2e-4, 2e-4, 2e-4}), "tiny.stl");
             }),
             "tiny.stl: the part is 0.0006928 m across, less than 0.001 m: wrong units? A mesh in metres needs scale: 1");

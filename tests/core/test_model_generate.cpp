@@ -14,7 +14,7 @@ namespace binpick {
 namespace {
 
 namespace fs = std::filesystem;
-const fs::path kModels = fs::path(BINPICK_SOURCE_DIR) / "models";
+const fs::path kCommittedModels = fs::path(BINPICK_SOURCE_DIR) / "models";
 
 // Every vertex lies behind (or on) every face plane: the mesh is convex.
 bool is_convex(const TriangleMesh& m) {
@@ -33,7 +33,7 @@ TEST(ModelGenerate, RegeneratingGivesByteIdenticalFiles) {
   int compared = 0;
   for (const char* name : {"block", "casting"})
     for (const auto& e : fs::directory_iterator(out / name)) {
-      const fs::path committed = kModels / name / e.path().filename();
+      const fs::path committed = kCommittedModels / name / e.path().filename();
       ASSERT_TRUE(fs::exists(committed)) << committed << " is not committed";
       EXPECT_EQ(read_text_file(e.path()), read_text_file(committed))
           << committed << " differs from the generator's output: run binpick_generate_models";

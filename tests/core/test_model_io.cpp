@@ -25,7 +25,7 @@ const fs::path kModels = fs::path(BINPICK_SOURCE_DIR) / "models";
 const fs::path kData = fs::path(BINPICK_TEST_DATA) / "models";
 
 template <class F>
-std::string input_error_message(F&& f) {
+std::string model_io_error(F&& f) {
   try {
     f();
   } catch (const InputError& e) {
@@ -34,7 +34,7 @@ std::string input_error_message(F&& f) {
   return "(no InputError thrown)";
 }
 
-fs::path temp_dir(const std::string& name) {
+fs::path model_io_temp_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("binpick_test_model_io_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
@@ -106,7 +106,7 @@ TEST(ModelIo, CastingModelFile) {
 }
 
 TEST(ModelIo, WriteThenLoadRoundTrips) {
-  const fs::path dir = temp_dir("roundtrip");
+  const fs::path dir = model_io_temp_dir("roundtrip");
   fs::copy_file(kModels / "casting" / "casting.stl", dir / "casting.stl");
   for (int i = 0; i < 3; ++i)
     fs::copy_file(kModels / "casting" / ("casting_part" + std::to_string(i) + ".stl"),
@@ -123,7 +123,7 @@ TEST(ModelIo, WriteThenLoadRoundTrips) {
 }
 
 TEST(ModelIo, SynthesizedGraspFieldsRoundTrip) {
-  const fs::path dir = temp_dir("grasps");
+  const fs::path dir = model_io_temp_dir("grasps");
   ModelFileSpec spec = spec_for_mesh(kModels / "block" / "block.stl", dir / "block.yaml");
   GraspPoint g;
   g.contact_a_O = Eigen::Vector3d(0, -0.0225, -0.004);
@@ -151,7 +151,7 @@ TEST(ModelIo, SynthesizedGraspFieldsRoundTrip) {
 }
 
 TEST(ModelIo, BareMeshSpecWritesALoadableModel) {
-  const fs::path dir = temp_dir("bare");
+  const fs::path dir = model_io_temp_dir("bare");
   const ModelFileSpec spec = spec_for_mesh(kModels / "block" / "block.stl", dir / "block.yaml", 1.0, 2700.0);
   const ObjectModel m = build_model(spec, dir, (dir / "block.yaml").string());
   write_model_file(m, spec, dir / "block.yaml");
@@ -162,7 +162,7 @@ TEST(ModelIo, BareMeshSpecWritesALoadableModel) {
 }
 
 TEST(ModelIo, ExtractionTolerancesAreDeclaredWrittenAndApplied) {
-  const fs::path dir = temp_dir("extraction");
+  const fs::path dir = model_io_temp_dir("extraction");
   save_stl(make_prism_mesh({{-0.020, -0.005},
                             {0.020, -0.005},
                             {0.020, 0.005},
@@ -187,7 +187,7 @@ TEST(ModelIo, ExtractionTolerancesAreDeclaredWrittenAndApplied) {
   std::string edited = text;
   edited.replace(edited.find("coplanar_gap: 0.003"), 19, "coplanar_gap: 0.0005");
   write_atomically(dir / "grooved.yaml", [&](std::ostream& os) { os << edited; });
-  EXPECT_THAT(input_error_message([&] { load_model(dir / "grooved.yaml"); }),
+  EXPECT_THAT(model_io_error([&] { load_model(dir / "grooved.yaml"); }),
               HasSubstr("extracted.planes: the file records 6 but the mesh gives 7: regenerate the model file (binpick model)"));
   spec.extraction.coplanar_gap = 0.0005;
   const ObjectModel split = build_model(spec, dir, (dir / "grooved.yaml").string());
@@ -197,7 +197,7 @@ TEST(ModelIo, ExtractionTolerancesAreDeclaredWrittenAndApplied) {
 }
 
 TEST(ModelIo, OverridesAndDeclaredFeatures) {
-  const fs::path dir = temp_dir("overrides");
+  const fs::path dir = model_io_temp_dir("overrides");
   for (const char* f : {"casting.stl", "casting_part0.stl", "casting_part1.stl", "casting_part2.stl"})
     fs::copy_file(kModels / "casting" / f, dir / f);
   {
@@ -235,12 +235,12 @@ TEST(ModelIo, DescribeListsCountsAreasAndPairTable) {
 }
 
 TEST(ModelIo, StaleExtractedRecordIsAnError) {
-  const fs::path dir = temp_dir("stale");
+  const fs::path dir = model_io_temp_dir("stale");
   fs::copy_file(kModels / "block" / "block_part0.stl", dir / "block_part0.stl");
   // A different mesh under the old name: the casting's boss is a convex 7-face solid.
   save_stl(make_casting_model().convex_parts.at(2), dir / "block.stl");
   fs::copy_file(kModels / "block" / "block.yaml", dir / "block.yaml");
-  const std::string msg = input_error_message([&] { load_model(dir / "block.yaml"); });
+  const std::string msg = model_io_error([&] { load_model(dir / "block.yaml"); });
   EXPECT_THAT(msg, StartsWith((dir / "block.yaml").string() + ":"));
   EXPECT_THAT(msg, HasSubstr("extracted.planes: the file records 11 but the mesh gives 7: regenerate the model file "
                              "(binpick model)"));
@@ -249,7 +249,7 @@ TEST(ModelIo, StaleExtractedRecordIsAnError) {
 // ---- malformed model files ----
 
 TEST(ModelIoBadInput, UnknownKey) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "unknown_key.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "unknown_key.yaml"); }),
             (kData / "unknown_key.yaml").string() +
                 ":3: densty: unknown key (expected one of: convex_parts, cylinder_overrides, density, extra_cylinders, "
                 "extra_planes, extracted, extraction, grasps, mass, mesh, name, plane_overrides, scale)");
@@ -257,20 +257,20 @@ TEST(ModelIoBadInput, UnknownKey) {
 
 TEST(ModelIoBadInput, ExtractionToleranceOutOfRange) {
   EXPECT_EQ(
-      input_error_message([] { read_model_spec(kData / "bad_extraction.yaml"); }),
+      model_io_error([] { read_model_spec(kData / "bad_extraction.yaml"); }),
       (kData / "bad_extraction.yaml").string() + ":7: extraction.coplanar_gap: expected a number in [0, 0.05] m, got '-0.001'");
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_extraction_key.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_extraction_key.yaml"); }),
             (kData / "bad_extraction_key.yaml").string() +
                 ":6: extraction.coplanar_gaps: unknown key (expected one of: coplanar_angle, coplanar_gap, coplanar_offset, "
                 "min_cylinder_radius, min_cylinder_width, symmetry_inlier_fraction, symmetry_max_deviation, symmetry_tol)");
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_symmetry_fraction.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_symmetry_fraction.yaml"); }),
             (kData / "bad_symmetry_fraction.yaml").string() +
                 ":6: extraction.symmetry_inlier_fraction: expected a number in [0.5, 1] of the samples, got '0.4'");
 }
 
 TEST(ModelIoBadInput, WrongUnitsNameTheModelFileAndSuggestTheScale) {
   const fs::path yaml = kData / "wrong_units.yaml";
-  EXPECT_EQ(input_error_message([&] { load_model(yaml); }),
+  EXPECT_EQ(model_io_error([&] { load_model(yaml); }),
             yaml.string() + ": mesh: " + (kData / "part_100m.stl").string() +
                 ": the part is 103.9 m across, more than 2 m: wrong units? A mesh in millimetres needs scale: 0.001");
   const ObjectModel ok = load_model(kData / "right_units.yaml");
@@ -278,7 +278,7 @@ TEST(ModelIoBadInput, WrongUnitsNameTheModelFileAndSuggestTheScale) {
 }
 
 TEST(ModelIoBadInput, UnknownMeshFormat) {
-  const std::string msg = input_error_message([] { load_model(kData / "unknown_format.yaml"); });
+  const std::string msg = model_io_error([] { load_model(kData / "unknown_format.yaml"); });
   EXPECT_THAT(msg, StartsWith((kData / "part.notamesh").string() + ": unknown mesh format '.notamesh'"));
 }
 
@@ -296,49 +296,49 @@ TEST(ModelIoBadInput, OpenMeshLoadsForRecognitionButIsNoDynamicBody) {
 }
 
 TEST(ModelIoBadInput, DensityAndMassTogether) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "density_and_mass.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "density_and_mass.yaml"); }),
             (kData / "density_and_mass.yaml").string() + ":4: mass: give density or mass, not both");
 }
 
 TEST(ModelIoBadInput, NotANumber) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_number.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_number.yaml"); }),
             (kData / "bad_number.yaml").string() + ":3: density: expected a number, got 'heavy'");
 }
 
 TEST(ModelIoBadInput, MissingMesh) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "missing_mesh.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "missing_mesh.yaml"); }),
             (kData / "missing_mesh.yaml").string() + ":1: mesh: missing");
 }
 
 TEST(ModelIoBadInput, OverrideMatchingNothing) {
-  EXPECT_EQ(input_error_message([] { load_model(kData / "bad_override.yaml"); }),
+  EXPECT_EQ(model_io_error([] { load_model(kData / "bad_override.yaml"); }),
             (kData / "bad_override.yaml").string() + ": plane_overrides[0]: no extracted plane has normal [0.6, 0.8, 0]");
 }
 
 TEST(ModelIoBadInput, JawOpeningSmallerThanTheContactDistance) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_grasp.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_grasp.yaml"); }),
             (kData / "bad_grasp.yaml").string() + ":7: grasps[0].jaw_opening: must be at least the contact distance 0.03 m");
 }
 
 TEST(ModelIoBadInput, GraspQualityOutOfRange) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_grasp_quality.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_grasp_quality.yaml"); }),
             (kData / "bad_grasp_quality.yaml").string() + ":8: grasps[0].quality.score: expected a value in [0, 1], got '1.5'");
 }
 
 TEST(ModelIoBadInput, ApproachRangeWithoutAnApproach) {
-  EXPECT_EQ(input_error_message([] { read_model_spec(kData / "bad_approach_range.yaml"); }),
+  EXPECT_EQ(model_io_error([] { read_model_spec(kData / "bad_approach_range.yaml"); }),
             (kData / "bad_approach_range.yaml").string() +
                 ":8: grasps[0].approach_range: needs a non-zero approach (the middle of the range)");
 }
 
 TEST(ModelIoBadInput, MalformedYaml) {
-  EXPECT_THAT(input_error_message([] { read_model_spec(kData / "malformed.yaml"); }),
+  EXPECT_THAT(model_io_error([] { read_model_spec(kData / "malformed.yaml"); }),
               StartsWith((kData / "malformed.yaml").string() + ":"));
-  EXPECT_THAT(input_error_message([] { read_model_spec(kData / "malformed.yaml"); }), HasSubstr("invalid YAML"));
+  EXPECT_THAT(model_io_error([] { read_model_spec(kData / "malformed.yaml"); }), HasSubstr("invalid YAML"));
 }
 
 TEST(ModelIoBadInput, MissingFile) {
-  EXPECT_THAT(input_error_message([] { load_model(kData / "no_such_model.yaml"); }),
+  EXPECT_THAT(model_io_error([] { load_model(kData / "no_such_model.yaml"); }),
               HasSubstr("no_such_model.yaml: file not found or not readable"));
 }
 

@@ -23,13 +23,13 @@ using binpick::test::render;
 using binpick::test::rot;
 using Eigen::Vector3d;
 
-constexpr double kDeg = std::numbers::pi / 180.0;
+constexpr double kBinningDeg = std::numbers::pi / 180.0;
 
 TEST(FeaturesBinning, FullResolutionLabelsLieOnTheirSurfaceAndAreCounted) {
   const CameraIntrinsics K;
   const RecognitionParams params;
   RaycastScene scene;
-  const Eigen::Matrix3d R = rot(Vector3d(1, 1, 0).normalized(), 35.0 * kDeg);
+  const Eigen::Matrix3d R = rot(Vector3d(1, 1, 0).normalized(), 35.0 * kBinningDeg);
   scene.boxes.push_back(Box{R, Vector3d(0.02, -0.01, 0.94), Vector3d(0.03, 0.025, 0.02)});
   scene.planes.push_back(InfinitePlane{Vector3d(0, 0, -1), -1.0});
   const DepthImage depth = render(scene, K);
@@ -62,15 +62,15 @@ TEST(FeaturesBinning, NarrowFaceKeepsItsWidth) {
   // 80 × 12 mm at 0.9 m, tilted 25°: about 12 pixels, 6 cells across.
   const CameraIntrinsics K;
   const RecognitionParams params;
-  const Eigen::Matrix3d R = rot(Vector3d::UnitY(), 25.0 * kDeg) * rot(Vector3d::UnitZ(), 10.0 * kDeg);
+  const Eigen::Matrix3d R = rot(Vector3d::UnitY(), 25.0 * kBinningDeg) * rot(Vector3d::UnitZ(), 10.0 * kBinningDeg);
   const Vector3d center(0.01, 0.015, 0.9);
   RaycastScene scene;
   scene.rects.push_back(RectPatch{center, R.col(0), R.col(1), 0.04, 0.006});
   const SceneFeatures f = extract_features(render(scene, K), K, params);
   ASSERT_EQ(f.planes.size(), 1u);
   const ScenePlane& p = f.planes[0];
-  const double footprint = 0.9 / 1000.0 / std::cos(25.0 * kDeg);
-  EXPECT_LT(std::acos(std::min(1.0, std::abs(p.normal_C.dot(R.col(2))))), 0.5 * kDeg);
+  const double footprint = 0.9 / 1000.0 / std::cos(25.0 * kBinningDeg);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(p.normal_C.dot(R.col(2))))), 0.5 * kBinningDeg);
   EXPECT_NEAR(p.rect_half_u, 0.04, 1.5 * footprint);
   EXPECT_NEAR(p.rect_half_v, 0.006, 1.5 * footprint);
   EXPECT_NEAR(p.area, 0.08 * 0.012, 0.1 * 0.08 * 0.012);
@@ -86,13 +86,13 @@ TEST(FeaturesBinning, OddImageSizeKeepsTheLastRowAndColumnUnlabelled) {
   K.cx = 100.0;
   K.cy = 75.0;
   const RecognitionParams params;
-  const Eigen::Matrix3d R = rot(Vector3d::UnitX(), 15.0 * kDeg);
+  const Eigen::Matrix3d R = rot(Vector3d::UnitX(), 15.0 * kBinningDeg);
   RaycastScene scene;
   scene.planes.push_back(InfinitePlane{R * Vector3d(0, 0, -1), -R.col(2).dot(Vector3d(0, 0, 0.8))});
   const SceneFeatures f = extract_features(render(scene, K), K, params);
   ASSERT_EQ(f.region.size(), static_cast<std::size_t>(K.width) * K.height);
   ASSERT_EQ(f.planes.size(), 1u);
-  EXPECT_LT(std::acos(std::min(1.0, std::abs(f.planes[0].normal_C.dot(R.col(2))))), 0.2 * kDeg);
+  EXPECT_LT(std::acos(std::min(1.0, std::abs(f.planes[0].normal_C.dot(R.col(2))))), 0.2 * kBinningDeg);
   for (int v = 0; v < K.height; ++v) EXPECT_EQ(f.region[static_cast<std::size_t>(v) * K.width + K.width - 1], -1);
   for (int u = 0; u < K.width; ++u) EXPECT_EQ(f.region[static_cast<std::size_t>(K.height - 1) * K.width + u], -1);
   EXPECT_GT(f.planes[0].pixel_count, static_cast<int>(0.95 * 200 * 150));
@@ -147,7 +147,7 @@ TEST(FeaturesBinning, StreamedBinnedNormalsEqualBinningTheFullResolutionNormals)
   const CameraIntrinsics K;
   RaycastScene scene;
   scene.boxes.push_back(
-      Box{rot(Vector3d(1, -1, 0.5).normalized(), 40.0 * kDeg), Vector3d(-0.03, 0.02, 0.93), Vector3d(0.035, 0.02, 0.015)});
+      Box{rot(Vector3d(1, -1, 0.5).normalized(), 40.0 * kBinningDeg), Vector3d(-0.03, 0.02, 0.93), Vector3d(0.035, 0.02, 0.015)});
   scene.planes.push_back(InfinitePlane{Vector3d(0, 0, -1), -1.0});
   Rng rng = make_rng(7, 0, "binned-normals-test");
   DepthImage depth = render(scene, K, 0.0005, &rng);

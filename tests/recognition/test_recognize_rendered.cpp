@@ -56,7 +56,7 @@ TEST(RecognizeRendered, TiltedBoxesOnAFloorAreDetected) {
   }
 }
 
-void expect_same(const RecognitionResult& a, const RecognitionResult& b) {
+void expect_same_result(const RecognitionResult& a, const RecognitionResult& b) {
   ASSERT_EQ(a.detected.size(), b.detected.size());
   for (std::size_t i = 0; i < a.detected.size(); ++i) {
     EXPECT_EQ(a.detected[i].X_WO.matrix(), b.detected[i].X_WO.matrix());
@@ -95,14 +95,14 @@ TEST(RecognizeRendered, CompiledModelsAndAReusedWorkspaceGiveTheOneShotResults) 
 
   const std::vector<RecognitionModel> compiled = compile(models, params);
   RecognitionWorkspace workspace;
-  expect_same(fresh, recognize(compiled, depth, camera, params, workspace));
-  expect_same(fresh_other, recognize(compiled, depth_other, camera, params, workspace));
-  expect_same(fresh, recognize(compiled, depth, camera, params, workspace));
+  expect_same_result(fresh, recognize(compiled, depth, camera, params, workspace));
+  expect_same_result(fresh_other, recognize(compiled, depth_other, camera, params, workspace));
+  expect_same_result(fresh, recognize(compiled, depth, camera, params, workspace));
 
   // A box twice as long, compiled anew: its verification samples are its own.
   models[0] = testing::make_box_model(Eigen::Vector3d(0.10, 0.03, 0.02), true);
   const std::vector<RecognitionModel> longer = compile(models, params);
-  expect_same(recognize(models, depth, camera, params), recognize(longer, depth, camera, params, workspace));
+  expect_same_result(recognize(models, depth, camera, params), recognize(longer, depth, camera, params, workspace));
 }
 
 // A model compiled for other verification samples than the frame asks for is refused, by name.

@@ -100,7 +100,7 @@ TEST(DepthSupport, TruePoseIsConfirmedAndAShiftedOneIsSeenThrough) {
 }
 
 // Bitwise equal doubles (0.0 and -0.0 differ; no NaN arises from these finite inputs).
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool verify_same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
 // group_samples() as first written (a root per sample), which the faster one must reproduce bit for
 // bit: the same runs and bounds.
@@ -155,8 +155,8 @@ TEST(GroupSamples, RunsAndBoundsAreThoseOfThePlainForm) {
     ASSERT_EQ(s.groups.size(), want.size());
     for (std::size_t k = 0; k < want.size(); ++k) {
       const SampleGroup &g = s.groups[k], &w = want[k];
-      mismatches += g.begin != w.begin || g.end != w.end || !same_bits(g.radius, w.radius) || !same_bits(g.cone, w.cone) ||
-                    g.centre_O != w.centre_O || g.normal_O != w.normal_O || !same_bits(g.centre_norm, w.centre_norm);
+      mismatches += g.begin != w.begin || g.end != w.end || !verify_same_bits(g.radius, w.radius) || !verify_same_bits(g.cone, w.cone) ||
+                    g.centre_O != w.centre_O || g.normal_O != w.normal_O || !verify_same_bits(g.centre_norm, w.centre_norm);
     }
     groups += want.size();
   }
@@ -181,8 +181,8 @@ TEST(DepthSupport, PosedPairsAreBitForBitEigensExpressions) {
       for (int s = 0; s < 2; ++s) {
         const Eigen::Vector3d want = R * p[s] + t;
         const double dot = (R * n[s]).dot(want);
-        mismatches += !same_bits(q.x[s], want.x()) + !same_bits(q.y[s], want.y()) + !same_bits(q.z[s], want.z()) +
-                      !same_bits(q.facing_dot[s], dot);
+        mismatches += !verify_same_bits(q.x[s], want.x()) + !verify_same_bits(q.y[s], want.y()) + !verify_same_bits(q.z[s], want.z()) +
+                      !verify_same_bits(q.facing_dot[s], dot);
       }
     }
   }

@@ -22,7 +22,7 @@ using test::camera_above;
 using test::default_intrinsics;
 
 // A thin, wide box whose top face is the plane z_O = 0 (the box lies below it).
-TriangleMesh plane_slab() {
+TriangleMesh range_plane_slab() {
   TriangleMesh m = make_box_mesh({2.0, 2.0, 0.01});
   Pose X = Pose::Identity();
   X.translation() = Eigen::Vector3d(0, 0, -0.01);
@@ -32,7 +32,7 @@ TriangleMesh plane_slab() {
 TEST(RangeFinder, PlaneAtKnownDistanceRendersExactDepth) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(range_plane_slab());
   const double height = 0.85;
   const Frame f = rf.render({{slab, 1, Pose::Identity()}}, camera_above(height));
   ASSERT_EQ(f.depth.width, 640);
@@ -52,7 +52,7 @@ TEST(RangeFinder, PlaneAtKnownDistanceRendersExactDepth) {
 TEST(RangeFinder, TiltedPlaneMatchesRayPlaneIntersection) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(range_plane_slab());
   const Pose X_WO = pose_from_xyz_rpy({0.03, -0.02, 0.1}, {0.5, -0.3, 0.2});
   const Pose X_WC = camera_above(1.0);
   const Frame f = rf.render({{slab, 3, X_WO}}, X_WC);

@@ -24,14 +24,14 @@ using test::ks_critical_001;
 using test::ks_statistic;
 using test::normal_cdf;
 
-TriangleMesh plane_slab() {
+TriangleMesh sensor_plane_slab() {
   TriangleMesh m = make_box_mesh({2.0, 2.0, 0.01});
   Pose X = Pose::Identity();
   X.translation() = Eigen::Vector3d(0, 0, -0.01);
   return m.transformed(X);
 }
 
-bool same_bits(const DepthImage& a, const DepthImage& b) {
+bool sensor_same_bits(const DepthImage& a, const DepthImage& b) {
   return a.depth.size() == b.depth.size() && std::memcmp(a.depth.data(), b.depth.data(), a.depth.size() * sizeof(float)) == 0;
 }
 
@@ -62,7 +62,7 @@ TEST(SensorModel, AllEffectsOffReturnsTheIdealDepthBitForBit) {
   const std::vector<RenderInstance> inst = {{box, 1, pose_from_xyz_rpy({0, 0, 0.05}, {0.3, 0.2, 0.1})}};
   const Frame f = rf.render(inst, camera_above());
   Rng rng(1);
-  EXPECT_TRUE(same_bits(rf.sense(f, inst, camera_above(), all_effects_off(), rng), f.depth));
+  EXPECT_TRUE(sensor_same_bits(rf.sense(f, inst, camera_above(), all_effects_off(), rng), f.depth));
 }
 
 TEST(SensorModel, IdealPresetReturnsTheIdealDepthAndOtherPresetsDoNot) {
@@ -71,10 +71,10 @@ TEST(SensorModel, IdealPresetReturnsTheIdealDepthAndOtherPresetsDoNot) {
   const std::vector<RenderInstance> inst = {{box, 1, pose_from_xyz_rpy({0, 0, 0.05}, {0.3, 0.2, 0.1})}};
   const Frame f = rf.render(inst, camera_above());
   Rng rng(1);
-  EXPECT_TRUE(same_bits(rf.sense(f, inst, camera_above(), sensor_preset(SensorPreset::kIdeal), rng), f.depth));
+  EXPECT_TRUE(sensor_same_bits(rf.sense(f, inst, camera_above(), sensor_preset(SensorPreset::kIdeal), rng), f.depth));
   for (const auto preset : {SensorPreset::kLightSection, SensorPreset::kKinectLike}) {
     const DepthImage s = rf.sense(f, inst, camera_above(), sensor_preset(preset), rng);
-    EXPECT_FALSE(same_bits(s, f.depth));
+    EXPECT_FALSE(sensor_same_bits(s, f.depth));
     EXPECT_GT(s.valid_count(), f.depth.valid_count() / 2);
   }
 }
@@ -118,7 +118,7 @@ TEST(SensorModel, EmitterShadowOfABoxHasTheWidthTheBaselinePredicts) {
 TEST(SensorModel, AxialNoiseMatchesTheTriangulationModel) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, Pose::Identity()}};
   SensorParams p = all_effects_off();
   p.axial_noise = true;
@@ -150,7 +150,7 @@ TEST(SensorModel, AxialNoiseMatchesTheTriangulationModel) {
 TEST(SensorModel, AxialNoiseFollowsTheNguyenForm) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   // Tilted 50° about world y so the angle term matters.
   const std::vector<RenderInstance> inst = {{slab, 1, pose_from_xyz_rpy({0, 0, 0}, {0, 0.87, 0})}};
   SensorParams p = all_effects_off();
@@ -186,7 +186,7 @@ TEST(SensorModel, AxialNoiseFollowsTheNguyenForm) {
 TEST(SensorModel, GrazingDropoutFollowsTheConfiguredRamp) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   // 65° about world y: incidence from ~48° to ~83° across the image.
   const std::vector<RenderInstance> inst = {{slab, 1, pose_from_xyz_rpy({0, 0, 0}, {0, 1.134, 0})}};
   SensorParams p = all_effects_off();
@@ -259,7 +259,7 @@ TEST(SensorModel, EdgeHolesAppearExactlyAtDepthJumps) {
 TEST(SensorModel, SpecularDropoutAtTheMirrorPointAndBiasedOutliers) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, Pose::Identity()}};
   const Frame f = rf.render(inst, camera_above(1.0));
   SensorParams p = all_effects_off();
@@ -302,7 +302,7 @@ TEST(SensorModel, SpecularDropoutAtTheMirrorPointAndBiasedOutliers) {
 TEST(SensorModel, OutliersWithoutSpecularDropout) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, Pose::Identity()}};
   const Frame f = rf.render(inst, camera_above(1.0));
   SensorParams p = all_effects_off();
@@ -345,7 +345,7 @@ TEST(SensorModel, QuantizationSnapsToTheStep) {
 TEST(SensorModel, LateralJitterOnASlopeGivesTheExpectedDepthSpread) {
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, pose_from_xyz_rpy({0, 0, 0}, {0, 0.6, 0})}};
   const Pose X_WC = camera_above(1.0);
   const Frame f = rf.render(inst, X_WC);
@@ -382,8 +382,8 @@ TEST(SensorModel, SameSeedSameImageDifferentSeedDifferentImage) {
   const DepthImage sa = rf.sense(f, inst, X_WC, p, a);
   const DepthImage sb = rf.sense(f, inst, X_WC, p, b);
   const DepthImage sc = rf.sense(f, inst, X_WC, p, c);
-  EXPECT_TRUE(same_bits(sa, sb));
-  EXPECT_FALSE(same_bits(sa, sc));
+  EXPECT_TRUE(sensor_same_bits(sa, sb));
+  EXPECT_FALSE(sensor_same_bits(sa, sc));
   EXPECT_GT(sa.valid_count(), f.depth.valid_count() / 2);  // walls seen at grazing angles drop out
   EXPECT_LT(sa.valid_count(), f.depth.valid_count());
 }
@@ -393,7 +393,7 @@ TEST(SensorModel, AxialResidualsAreNormalWithTheTriangulationSigma) {
   // be N(0, 1) (KS over 307 200 residuals at significance 0.001).
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, Pose::Identity()}};
   SensorParams p = all_effects_off();
   p.axial_noise = true;
@@ -419,7 +419,7 @@ TEST(SensorModel, LateralJitterIsNormalWithSigmaLateralOnEachAxis) {
   // must be N(0, 1) (KS at significance 0.001), for the shifts along u and along v.
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const CameraIntrinsics K = default_intrinsics();
   const Pose X_WC = camera_above(1.0);
   for (const bool along_u : {true, false}) {
@@ -458,7 +458,7 @@ TEST(SensorModel, GrazingDropoutKeepsAsManyPixelsAsTheRampPredicts) {
   // trials with probabilities q_i has mean Σq and variance Σq(1-q): |K - Σq| / sd < 4.5 (p ≈ 7e-6).
   RangeFinder rf(default_intrinsics(), BinParams{});
   rf.set_draw_bin(false);
-  const int slab = rf.add_mesh(plane_slab());
+  const int slab = rf.add_mesh(sensor_plane_slab());
   const std::vector<RenderInstance> inst = {{slab, 1, pose_from_xyz_rpy({0, 0, 0}, {0, 1.134, 0})}};
   SensorParams p = all_effects_off();
   p.grazing_dropout = true;
@@ -513,7 +513,7 @@ TEST(SensorModel, SameImageInAnyThreadAndInEveryVectorBuild) {
   const DepthImage reference = scene.sense(rf, 77);
   {
     render_detail::ScopedPortableVectors sse2;  // the 4-lane builds against the 8-lane ones (where the CPU has them)
-    EXPECT_TRUE(same_bits(scene.sense(rf, 77), reference));
+    EXPECT_TRUE(sensor_same_bits(scene.sense(rf, 77), reference));
   }
   // Two threads at once, each with its own range finder, as in a batch with --jobs 2.
   DepthImage a, b;
@@ -526,8 +526,8 @@ TEST(SensorModel, SameImageInAnyThreadAndInEveryVectorBuild) {
   std::thread ta(run, std::ref(a)), tb(run, std::ref(b));
   ta.join();
   tb.join();
-  EXPECT_TRUE(same_bits(a, reference));
-  EXPECT_TRUE(same_bits(b, reference));
+  EXPECT_TRUE(sensor_same_bits(a, reference));
+  EXPECT_TRUE(sensor_same_bits(b, reference));
 }
 
 TEST(SensorModel, OutOfRangeParametersThrowInputErrorNamingTheKey) {

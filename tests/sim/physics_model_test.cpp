@@ -14,7 +14,7 @@ namespace {
 using sim_test::make_casting_model;
 using sim_test::make_scene;
 
-std::string error_of(const std::function<void()>& f) {
+std::string physics_error_of(const std::function<void()>& f) {
   try {
     f();
   } catch (const InputError& e) {
@@ -73,17 +73,17 @@ TEST(PhysicsModel, WorldRejectsAModelCompiledForOtherDropParameters) {
   Scene scene = make_scene(1);
   const auto physics = compile_physics(scene, {make_casting_model()});
   scene.drop.margin = 0.002;
-  EXPECT_EQ(error_of([&] { World w(scene, physics); }),
+  EXPECT_EQ(physics_error_of([&] { World w(scene, physics); }),
             "scene 'sim-test': the physics model was compiled with drop.margin = 0.001000 and drop.decompose = true: expected "
             "the scene's values");
-  EXPECT_EQ(error_of([&] { World w(scene, std::shared_ptr<const PhysicsModel>{}); }),
+  EXPECT_EQ(physics_error_of([&] { World w(scene, std::shared_ptr<const PhysicsModel>{}); }),
             "scene 'sim-test': no physics model: expected one compiled from the scene's models");
 }
 
 TEST(PhysicsModel, ModelWithoutMassIsRejectedWhenCompiled) {
   ObjectModel m = make_casting_model();
   m.mass = 0.0;
-  EXPECT_EQ(error_of([&] { (void)compile_physics(make_scene(1), {m}); }),
+  EXPECT_EQ(physics_error_of([&] { (void)compile_physics(make_scene(1), {m}); }),
             "model 'test_casting': mass = 0.000000: expected > 0 kg");
 }
 

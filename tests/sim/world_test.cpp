@@ -14,7 +14,7 @@ using sim_test::make_box_model;
 using sim_test::make_casting_model;
 using sim_test::make_scene;
 
-std::string error_of(const std::function<void()>& f) {
+std::string world_error_of(const std::function<void()>& f) {
   try {
     f();
   } catch (const InputError& e) {
@@ -26,14 +26,14 @@ std::string error_of(const std::function<void()>& f) {
 TEST(WorldInput, ZeroAndNegativeCountsAreRejected) {
   for (int count : {0, -3}) {
     Scene scene = make_scene(count);
-    EXPECT_EQ(error_of([&] { World w(scene, {make_box_model()}); }),
+    EXPECT_EQ(world_error_of([&] { World w(scene, {make_box_model()}); }),
               "scene 'sim-test': key 'objects[0].count' = " + std::to_string(count) + ": expected >= 1");
   }
 }
 
 TEST(WorldInput, ModelCountMustMatchSpecs) {
   Scene scene = make_scene(2);
-  EXPECT_NE(error_of([&] { World w(scene, std::vector<ObjectModel>{}); }).find("expected one model per spec"), std::string::npos);
+  EXPECT_NE(world_error_of([&] { World w(scene, std::vector<ObjectModel>{}); }).find("expected one model per spec"), std::string::npos);
 }
 
 TEST(WorldInput, NonFinitePlacedPoseIsRejected) {
@@ -41,7 +41,7 @@ TEST(WorldInput, NonFinitePlacedPoseIsRejected) {
   PlacedObject p;
   p.X_WO.translation() = Eigen::Vector3d(0, std::nan(""), 0.1);
   scene.drop.placed = {PlacedObject{}, p};
-  const std::string message = error_of([&] { World w(scene, {make_box_model()}); });
+  const std::string message = world_error_of([&] { World w(scene, {make_box_model()}); });
   EXPECT_NE(message.find("key 'drop.placed[1].pose'"), std::string::npos) << message;
   EXPECT_NE(message.find("expected a finite rigid pose"), std::string::npos) << message;
 }
@@ -49,7 +49,7 @@ TEST(WorldInput, NonFinitePlacedPoseIsRejected) {
 TEST(WorldInput, PlacedSpecOutOfRangeIsRejected) {
   Scene scene = make_scene(1, LayoutKind::kExplicit);
   scene.drop.placed = {PlacedObject{3, Pose::Identity()}};
-  EXPECT_NE(error_of([&] { World w(scene, {make_box_model()}); }).find("key 'drop.placed[0].spec' = 3"), std::string::npos);
+  EXPECT_NE(world_error_of([&] { World w(scene, {make_box_model()}); }).find("key 'drop.placed[0].spec' = 3"), std::string::npos);
 }
 
 TEST(WorldInput, ModelWithoutPartsAndDecompositionOff) {
@@ -57,7 +57,7 @@ TEST(WorldInput, ModelWithoutPartsAndDecompositionOff) {
   scene.drop.decompose = false;
   ObjectModel m = make_box_model();
   m.convex_parts.clear();
-  EXPECT_NE(error_of([&] { World w(scene, {m}); }).find("model 'test_box': no convex_parts and drop.decompose is off"),
+  EXPECT_NE(world_error_of([&] { World w(scene, {m}); }).find("model 'test_box': no convex_parts and drop.decompose is off"),
             std::string::npos);
 }
 
@@ -77,7 +77,7 @@ TEST(WorldInput, BinTooSmallForTheObjects) {
   scene.bin.inner_size = {0.15, 0.15, 0.1};
   World w(scene, {make_box_model()});
   Rng rng(1);
-  const std::string message = error_of([&] { w.populate(rng); });
+  const std::string message = world_error_of([&] { w.populate(rng); });
   EXPECT_NE(message.find("200 objects of total volume"), std::string::npos) << message;
   EXPECT_NE(message.find("expected at most half the bin volume"), std::string::npos) << message;
 }
@@ -85,17 +85,17 @@ TEST(WorldInput, BinTooSmallForTheObjects) {
 TEST(WorldInput, BadDropParameters) {
   Scene scene = make_scene(1);
   scene.drop.time_step = 0.0;
-  EXPECT_NE(error_of([&] { World w(scene, {make_box_model()}); }).find("key 'drop.time_step'"), std::string::npos);
+  EXPECT_NE(world_error_of([&] { World w(scene, {make_box_model()}); }).find("key 'drop.time_step'"), std::string::npos);
   scene = make_scene(1);
   scene.bin.inner_size.x() = -0.1;
-  EXPECT_NE(error_of([&] { World w(scene, {make_box_model()}); }).find("key 'bin.inner_size[0]'"), std::string::npos);
+  EXPECT_NE(world_error_of([&] { World w(scene, {make_box_model()}); }).find("key 'bin.inner_size[0]'"), std::string::npos);
 }
 
 TEST(WorldInput, PopulateTwiceIsRejected) {
   World w(make_scene(1), {make_box_model()});
   Rng rng(1);
   w.populate(rng);
-  EXPECT_NE(error_of([&] { w.populate(rng); }).find("populate called twice"), std::string::npos);
+  EXPECT_NE(world_error_of([&] { w.populate(rng); }).find("populate called twice"), std::string::npos);
 }
 
 TEST(World, HeapDropIsBitForBitDeterministic) {
