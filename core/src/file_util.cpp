@@ -32,6 +32,10 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
       throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
     }
   }
+  rename_into_place(tmp, path);
+}
+
+void rename_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path) {
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
   if (ec) {

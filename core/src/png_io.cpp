@@ -62,12 +62,7 @@ void write_png(const std::filesystem::path& path, int width, int height, int bit
     std::filesystem::remove(tmp);
     throw std::runtime_error(path.string() + ": write failed (disk full or I/O error)");
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
-  }
+  rename_into_place(tmp, path);
 }
 
 }  // namespace

@@ -15,6 +15,10 @@ namespace binpick {
 /// it when a write fails (disk full, I/O error); the temporary file is removed either way.
 void write_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
+/// Renames the temporary file `tmp`, written whole and checked, to `path`; when the rename fails
+/// removes `tmp` and throws std::runtime_error naming `path`.
+void rename_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path);
+
 /// Reads a whole text file. Throws InputError naming the file when it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);
 
