@@ -7,17 +7,24 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace binpick {
 namespace {
 
 /// Writes the window, reads the PNG back with libpng and compares every pixel of the image.
 void round_trip(int width, int height, int x, int y, int w, int h, const std::vector<std::uint8_t>& window) {
-  const auto path = std::filesystem::temp_directory_path() / "binpick_png_window.png";
+  // One file per test and process: ctest runs the tests of this file side by side.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("binpick_png_window_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+                     "_" + std::to_string(::getpid()) + ".png");
   write_png_gray8_window(width, height, x, y, w, h, window, path);
   int rw = 0, rh = 0;
   const std::vector<std::uint16_t> back = read_png_gray16(path, rw, rh);
+  std::filesystem::remove(path);
   ASSERT_EQ(rw, width);
   ASSERT_EQ(rh, height);
   for (int v = 0; v < height; ++v)
@@ -55,8 +62,11 @@ TEST(PngWindow, EveryValueAndEveryRunLength) {
 }
 
 TEST(PngWindow, BadWindowIsAnInputError) {
-  EXPECT_THROW(write_png_gray8_window(10, 10, 5, 5, 6, 1, std::vector<std::uint8_t>(6), "/tmp/x.png"), InputError);
-  EXPECT_THROW(write_png_gray8_window(10, 10, 0, 0, 2, 2, std::vector<std::uint8_t>(3), "/tmp/x.png"), InputError);
+  // Checked before anything is written.
+  const auto path = std::filesystem::temp_directory_path() / ("binpick_png_window_bad_" + std::to_string(::getpid()) + ".png");
+  EXPECT_THROW(write_png_gray8_window(10, 10, 5, 5, 6, 1, std::vector<std::uint8_t>(6), path), InputError);
+  EXPECT_THROW(write_png_gray8_window(10, 10, 0, 0, 2, 2, std::vector<std::uint8_t>(3), path), InputError);
+  EXPECT_FALSE(std::filesystem::exists(path));
 }
 
 }  // namespace
