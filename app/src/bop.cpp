@@ -89,16 +89,10 @@ std::string mesh_ply_mm(const TriangleMesh& mesh, const std::string& name) {
 void write_in_scene(const std::filesystem::path& path, const std::string& bytes) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw WriteError(path.string() + ": cannot write (" + std::strerror(errno) + ")");
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? std::strerror(errno) : "nothing written";
-      ::close(fd);
-      throw WriteError(path.string() + ": write failed (" + reason + ")");
-    }
-    done += static_cast<std::size_t>(n);
+  const std::string reason = write_all(fd, bytes);
+  if (!reason.empty()) {
+    ::close(fd);
+    throw WriteError(path.string() + ": write failed (" + reason + ")");
   }
   if (::close(fd) != 0) throw WriteError(path.string() + ": write failed (" + std::strerror(errno) + ")");
 }

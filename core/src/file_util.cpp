@@ -69,17 +69,22 @@ void LineAppender::append(std::string_view line) {
   buffer.push_back('\n');
   // A failed write is cut back to the line's start, so the file keeps only complete lines.
   const off_t start = ::lseek(fd_, 0, SEEK_END);
+  const std::string reason = write_all(fd_, buffer);
+  if (!reason.empty()) {
+    if (start >= 0) (void)::ftruncate(fd_, start);
+    throw std::runtime_error(path_.string() + ": write failed (" + reason + ")");
+  }
+}
+
+std::string write_all(int fd, std::string_view bytes) {
   std::size_t done = 0;
-  while (done < buffer.size()) {
-    const ssize_t n = ::write(fd_, buffer.data() + done, buffer.size() - done);
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string reason = n < 0 ? std::strerror(errno) : "nothing written";
-      if (start >= 0 && done > 0) (void)::ftruncate(fd_, start);
-      throw std::runtime_error(path_.string() + ": write failed (" + reason + ")");
-    }
+    if (n <= 0) return n < 0 ? std::strerror(errno) : "nothing written";
     done += static_cast<std::size_t>(n);
   }
+  return {};
 }
 
 void LineAppender::close() {

@@ -19,6 +19,10 @@ void write_atomically(const std::filesystem::path& path, const std::function<voi
 /// removes `tmp` and throws std::runtime_error naming `path`.
 void rename_into_place(const std::filesystem::path& tmp, const std::filesystem::path& path);
 
+/// Writes all of `bytes` to the open file `fd`, retrying interrupted and short writes. Returns
+/// the empty string, or why it stopped (the system's reason, e.g. "No space left on device").
+std::string write_all(int fd, std::string_view bytes);
+
 /// Reads a whole text file. Throws InputError naming the file when it cannot be read.
 std::string read_text_file(const std::filesystem::path& path);
 
